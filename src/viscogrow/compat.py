@@ -1,0 +1,184 @@
+"""Every DOLFINx-version-dependent call, in one place.
+
+Debian 12 ships DOLFINx 0.5.2 (UFL 2022.2, PETSc 3.18); Debian 13 ships
+DOLFINx 0.9 (UFL 2024.2, basix.ufl, PETSc 3.22). The rest of viscogrow calls
+the functions below and reads as current DOLFINx. What differs:
+
+=========================  ==========================  ==========================
+thing                      0.5.2                       0.9
+=========================  ==========================  ==========================
+elements                   ufl.FiniteElement & co.     basix.ufl.element
+function space             fem.FunctionSpace(mesh, e)  fem.functionspace(mesh, e)
+PETSc vector of a Function ``u.vector``                ``u.x.petsc_vec``
+interpolation points       method                      property
+lifting / set_bc scale     ``scale=``                  ``alpha=``
+bounding boxes             geometry.BoundingBoxTree    geometry.bb_tree
+point collisions           compute_collisions          compute_collisions_points
+gmsh I/O                   io.gmshio (same names; 0.9 adds dtype)
+=========================  ==========================  ==========================
+
+Nothing here imports DOLFINx at module level, so ``library_versions`` works on
+a machine without it.
+"""
+from __future__ import annotations
+
+import importlib
+from typing import Any, Sequence
+
+
+def library_versions() -> dict[str, str]:
+    """Versions of the numerical stack, ``"not installed"`` for missing ones."""
+    versions = {}
+    for name, module, attribute in (
+            ("dolfinx", "dolfinx", "__version__"),
+            ("ufl", "ufl", "__version__"),
+            ("basix", "basix", "__version__"),
+            ("ffcx", "ffcx", "__version__"),
+            ("petsc4py", "petsc4py", "__version__"),
+            ("mpi4py", "mpi4py", "__version__"),
+            ("gmsh", "gmsh", "__version__"),
+            ("h5py", "h5py", "__version__"),
+            ("numpy", "numpy", "__version__")):
+        try:
+            versions[name] = str(getattr(importlib.import_module(module), attribute))
+        except Exception:  # ImportError, or a broken binary module
+            versions[name] = "not installed"
+    try:
+        from petsc4py import PETSc
+
+        versions["petsc"] = ".".join(str(v) for v in PETSc.Sys.getVersion())
+    except Exception:
+        versions["petsc"] = "not installed"
+    return versions
+
+
+def dolfinx_version() -> tuple[int, int]:
+    import dolfinx
+
+    major, minor = dolfinx.__version__.split(".")[:2]
+    return int(major), int(minor)
+
+
+def _new_api() -> bool:
+    """basix.ufl elements and ``fem.functionspace`` (DOLFINx >= 0.7)."""
+    return dolfinx_version() >= (0, 7)
+
+
+# --- elements and spaces -----------------------------------------------------
+
+def element(mesh, family: str, degree: int, shape: tuple[int, ...] = (),
+            symmetric: bool = False):
+    """A scalar, vector (``shape=(d,)``) or tensor (``shape=(d, d)``) element."""
+    if _new_api():
+        import basix.ufl
+
+        return basix.ufl.element(family, mesh.topology.cell_name(), degree,
+                                 shape=shape or None, symmetry=symmetric or None)
+    import ufl
+
+    cell = mesh.ufl_cell()
+    if shape == ():
+        return ufl.FiniteElement(family, cell, degree)
+    if len(shape) == 1:
+        return ufl.VectorElement(family, cell, degree, dim=shape[0])
+    return ufl.TensorElement(family, cell, degree, shape=shape,
+                             symmetry=True if symmetric else None)
+
+
+def mixed_element(elements: Sequence):
+    if _new_api():
+        import basix.ufl
+
+        return basix.ufl.mixed_element(list(elements))
+    import ufl
+
+    return ufl.MixedElement(list(elements))
+
+
+def function_space(mesh, element_):
+    from dolfinx import fem
+
+    if _new_api():
+        return fem.functionspace(mesh, element_)
+    return fem.FunctionSpace(mesh, element_)
+
+
+# --- PETSc views and assembly ------------------------------------------------
+
+def petsc_vector(function):
+    """The PETSc Vec that shares memory with ``function.x.array``."""
+    if _new_api():
+        return function.x.petsc_vec
+    return function.vector
+
+
+def apply_lifting(b, forms: list, bcs: list, x0: list, alpha: float) -> None:
+    """b -= alpha A (g - x0) on the Dirichlet rows (the keyword was renamed)."""
+    from dolfinx.fem import petsc
+
+    petsc.apply_lifting(b, forms, bcs, x0, alpha)
+
+
+def set_bc(b, bcs: list, x0=None, alpha: float = 1.0) -> None:
+    from dolfinx.fem import petsc
+
+    petsc.set_bc(b, bcs, x0, alpha)
+
+
+def interpolation_points(space):
+    points = space.element.interpolation_points
+    return points() if callable(points) else points
+
+
+def expression(ufl_expression, space):
+    """A compiled expression evaluated at the interpolation points of ``space``."""
+    from dolfinx import fem
+
+    return fem.Expression(ufl_expression, interpolation_points(space))
+
+
+# --- point location ----------------------------------------------------------
+
+def cells_containing(mesh, points):
+    """For each point (rows of an (n, 3) array) a local cell containing it, or -1."""
+    import numpy as np
+    from dolfinx import geometry
+
+    tdim = mesh.topology.dim
+    if _new_api():
+        tree = geometry.bb_tree(mesh, tdim)
+        candidates = geometry.compute_collisions_points(tree, points)
+    else:
+        tree = geometry.BoundingBoxTree(mesh, tdim)
+        candidates = geometry.compute_collisions(tree, points)
+    colliding = geometry.compute_colliding_cells(mesh, candidates, points)
+    cells = np.full(len(points), -1, dtype=np.int32)
+    for i in range(len(points)):
+        links = colliding.links(i)
+        if len(links):
+            cells[i] = links[0]
+    return cells
+
+
+# --- Gmsh --------------------------------------------------------------------
+
+def gmsh_model_to_mesh(model, comm, rank: int, gdim: int):
+    """(mesh, cell_tags, facet_tags) from a Gmsh model living on ``rank``."""
+    from dolfinx.io import gmshio
+
+    mesh, cell_tags, facet_tags = gmshio.model_to_mesh(model, comm, rank, gdim=gdim)[:3]
+    return mesh, cell_tags, facet_tags
+
+
+def read_gmsh_file(path: str, comm, rank: int, gdim: int):
+    from dolfinx.io import gmshio
+
+    mesh, cell_tags, facet_tags = gmshio.read_from_msh(path, comm, rank, gdim=gdim)[:3]
+    return mesh, cell_tags, facet_tags
+
+
+def form_compiler_options(options: dict[str, Any]) -> dict[str, Any]:
+    """Keyword arguments of ``fem.form`` passing FFCx options (renamed in 0.6)."""
+    if dolfinx_version() >= (0, 6):
+        return {"form_compiler_options": options}
+    return {"form_compiler_params": options}
