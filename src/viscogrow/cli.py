@@ -1,0 +1,115 @@
+"""Command line: argument parsing only; the work is in config, study and scenes.
+
+    viscogrow run [CONFIG] [--set key.path=value ...] [--out DIR] [--overwrite]
+    viscogrow validate CONFIG [--set ...]
+    viscogrow list
+    viscogrow info
+
+Bad input (config, options, output folder) prints one line and exits with 2.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from importlib import resources
+from pathlib import Path
+
+from . import __version__
+from .config import ConfigError, load_study
+
+DEFAULT_STUDY = "channel"
+EXIT_BAD_INPUT = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, no usage block
+        print(f"viscogrow: error: {message} (see viscogrow {self.prog.split()[-1]} --help)"
+              if " " in self.prog else f"viscogrow: error: {message} (see viscogrow --help)",
+              file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+
+
+def bundled_configs() -> dict[str, Path]:
+    """Bundled studies by name (file stem)."""
+    folder = resources.files("viscogrow") / "configs"
+    return {Path(str(p)).stem: Path(str(p)) for p in folder.iterdir() if str(p).endswith(".yaml")}
+
+
+def _resolve(config: str | None) -> Path:
+    """A path, or the name of a bundled study (``viscogrow run beam``)."""
+    if config is None:
+        return bundled_configs()[DEFAULT_STUDY]
+    path = Path(config)
+    if not path.exists() and config in bundled_configs():
+        return bundled_configs()[config]
+    return path
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="viscogrow", description="Growing viscoelastic matter: studies across g*tau.")
+    parser.add_argument("--version", action="version", version=f"viscogrow {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    run = commands.add_parser("run", help="run a study (default: the bundled channel study)")
+    run.add_argument("config", nargs="?", help="study YAML, or the name of a bundled study")
+    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                     help="override a config value, e.g. --set growth.rate=0.9")
+    run.add_argument("--out", help="output folder (default: output.dir of the study)")
+    run.add_argument("--overwrite", action="store_true", help="replace existing results in the folder")
+    validate = commands.add_parser("validate", help="check a study without running it")
+    validate.add_argument("config")
+    validate.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    commands.add_parser("list", help="bundled studies and scenes")
+    commands.add_parser("info", help="versions of viscogrow and its libraries, MPI size")
+    return parser
+
+
+def _list() -> None:
+    from .config import load_yaml
+    from .scenes import SCENES
+
+    print("scenes (model levels; * = default):")
+    for scene in SCENES.values():
+        levels = ", ".join(m + ("*" if m == scene.default_model else "") for m in scene.models)
+        print(f"  {scene.name:<9} {scene.description}  [{levels}]")
+    print("bundled studies (viscogrow run NAME):")
+    for name, path in sorted(bundled_configs().items()):
+        data, _ = load_yaml(path)
+        first = path.read_text().splitlines()[0].lstrip("# ").strip()
+        print(f"  {name:<16} scene {data.get('scene', 'channel')!s:<8} {first}")
+
+
+def _info() -> None:
+    from .compat import library_versions
+    from .study import _world
+
+    world = _world()
+    print(f"viscogrow {__version__}")
+    for name, version in library_versions().items():
+        print(f"{name:<10} {version}")
+    print(f"{'MPI size':<10} {world.size if world is not None else 1}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "list":
+            _list()
+        elif args.command == "info":
+            _info()
+        elif args.command == "validate":
+            study = load_study(_resolve(args.config), args.set)
+            print(f"{study.source}: valid; scene {study.config.scene} ({study.model}), "
+                  f"{len(study.runs)} run(s)")
+        else:
+            from .study import run_study
+
+            study = load_study(_resolve(args.config), args.set)
+            return run_study(study, args.out, args.overwrite).exit_code
+    except ConfigError as err:
+        print(f"viscogrow: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,153 @@
+"""Run results and the HDF5 file that holds them (h5py).
+
+Layout of ``results.h5`` (also in the README)::
+
+    /                      attrs: viscogrow_version, git_revision, <library>_version, mpi_size,
+                                  host, start_time, end_time, wall_time, status, scene, model, config
+    /timeseries/t          1-D over t            (single run)
+    /timeseries/<q>        1-D over t
+    /summary/<name>        per-run scalars
+    /<group>/<name>        scene-specific arrays (profiles, snaps, curves)
+    /runs/<k>/...          a sweep: the same layout per run; attrs hold the swept values and status
+    /summary/<name>        a sweep: arrays over the runs, beside /summary/<swept key>
+
+Crash safety: the file is never edited in place. Every write goes to a
+temporary file in the same folder which then atomically replaces
+``results.h5`` (``os.replace``), so a run killed at any instant leaves either
+the previous complete snapshot or the new one, never a torn file. The status
+attribute says ``incomplete`` until the study has finished.
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+STATUS_INCOMPLETE, STATUS_COMPLETE, STATUS_FAILED = "incomplete", "complete", "failed"
+
+
+@dataclass
+class RunResult:
+    """What a scene returns: time series, scalars and scene-specific groups of arrays."""
+
+    timeseries: dict[str, np.ndarray] = field(default_factory=dict)  # includes "t"
+    summary: dict[str, Any] = field(default_factory=dict)
+    groups: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
+    attrs: dict[str, Any] = field(default_factory=dict)
+    status: str = STATUS_COMPLETE
+
+
+def _write_run(group: h5py.Group, result: RunResult) -> None:
+    if result.timeseries:
+        series = group.create_group("timeseries")
+        for name, values in result.timeseries.items():
+            series.create_dataset(name, data=np.asarray(values))
+    summary = group.require_group("summary")
+    for name, value in result.summary.items():
+        summary.create_dataset(name, data=np.asarray(value))
+    for group_name, arrays in result.groups.items():
+        sub = group.create_group(group_name)
+        for name, values in arrays.items():
+            sub.create_dataset(name, data=np.asarray(values))
+    for name, value in result.attrs.items():
+        group.attrs[name] = value
+    group.attrs["status"] = result.status
+
+
+def sweep_summary(runs: list[tuple[dict, RunResult]]) -> dict[str, np.ndarray]:
+    """Arrays over the runs: each swept key's values and every scalar summary entry
+    (NaN where a run lacks it, e.g. a failed run)."""
+    table: dict[str, np.ndarray] = {}
+    if not runs:
+        return table
+    for key in runs[0][0]:
+        table[key] = np.array([swept[key] for swept, _ in runs])
+    names = []
+    for _, result in runs:
+        names += [n for n, v in result.summary.items()
+                  if np.ndim(v) == 0 and n not in names and n not in table]
+    for name in names:
+        table[name] = np.array([float(result.summary.get(name, np.nan)) for _, result in runs])
+    return table
+
+
+class ResultsFile:
+    """In-memory results of a study, snapshotted atomically to ``path``."""
+
+    def __init__(self, path: Path, attrs: dict[str, Any]):
+        self.path = Path(path)
+        self.attrs = dict(attrs)
+        self.runs: list[tuple[dict, RunResult]] = []
+        self.started = time.time()
+        self.attrs.setdefault("start_time", time.strftime("%Y-%m-%dT%H:%M:%S%z"))
+        self.attrs["status"] = STATUS_INCOMPLETE
+
+    def add(self, swept: dict, result: RunResult) -> None:
+        self.runs.append((swept, result))
+
+    def write(self, status: str = STATUS_INCOMPLETE, sweep: bool = False) -> None:
+        """Snapshot everything so far. ``sweep`` selects the /runs/<k> layout."""
+        self.attrs["status"] = status
+        self.attrs["wall_time"] = time.time() - self.started
+        if status != STATUS_INCOMPLETE:
+            self.attrs["end_time"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+        temporary = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
+        with h5py.File(temporary, "w") as h5:
+            for name, value in self.attrs.items():
+                h5.attrs[name] = value
+            if sweep:
+                runs = h5.create_group("runs")
+                for index, (swept, result) in enumerate(self.runs):
+                    group = runs.create_group(str(index))
+                    for key, value in swept.items():
+                        group.attrs[key] = value
+                    _write_run(group, result)
+                summary = h5.create_group("summary")
+                for name, values in sweep_summary(self.runs).items():
+                    summary.create_dataset(name, data=values)
+            elif self.runs:
+                _write_run(h5, self.runs[0][1])
+            h5.flush()
+            os.fsync(h5.id.get_vfd_handle())
+        os.replace(temporary, self.path)
+
+
+def read_timeseries(path: Path, run: int | None = None) -> dict[str, np.ndarray]:
+    """The time series of a single run (``run=None``) or of ``/runs/<run>``."""
+    with h5py.File(path, "r") as h5:
+        group = h5 if run is None else h5["runs"][str(run)]
+        return {name: data[()] for name, data in group["timeseries"].items()}
+
+
+def new_figure(columns: int = 1, rows: int = 1, width: float = 5.0, height: float = 3.6):
+    """A Matplotlib figure on the file-only Agg backend (no display needed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(rows, columns, figsize=(width * columns, height * rows),
+                             squeeze=False, constrained_layout=True)
+    return fig, axes.ravel()
+
+
+def save_figure(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def weissenberg_label(swept: dict, config) -> str:
+    """Legend text for a run: its g tau (single mode) or its swept values."""
+    mode = config.material.to_material().modes[0]
+    growth = config.growth.expression
+    if growth.is_constant and len(config.material.to_material().modes) == 1:
+        return f"gτ = {mode.weissenberg(growth.value()):g}"
+    return ", ".join(f"{k}={v}" for k, v in swept.items()) or "run"

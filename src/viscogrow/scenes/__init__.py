@@ -1,0 +1,40 @@
+"""The scenes: each a geometry of the paper with the models it can be solved by.
+
+A scene module defines a config ``Section`` (its own YAML section, with
+documented defaults), ``check(config)`` for cross-field rules, ``run(config,
+model, progress, comm) -> RunResult`` and ``figures(study, runs, folder)``.
+Scenes import their heavy dependencies (SciPy, DOLFINx, PETSc) inside ``run``
+so that reading a config stays fast.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+from . import beam, channel, darcy, wrinkle
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str
+    description: str
+    models: dict[str, str]  # fidelity level -> one line
+    default_model: str
+    Section: type
+    check: Callable
+    run: Callable
+    figures: Callable
+    mesh_models: tuple[str, ...] = ()  # models that run one point on all MPI ranks
+
+    def parallel(self, model: str) -> str:
+        """How a sweep uses MPI ranks: 'mesh' (all ranks per run) or 'runs' (one each)."""
+        return "mesh" if model in self.mesh_models else "runs"
+
+
+def _scene(module) -> Scene:
+    return Scene(module.NAME, module.DESCRIPTION, module.MODELS, module.DEFAULT_MODEL,
+                 module.Section, module.check, module.run, module.figures,
+                 getattr(module, "MESH_MODELS", ()))
+
+
+SCENES: dict[str, Scene] = {s.name: s for s in map(_scene, (channel, darcy, wrinkle, beam))}

@@ -1,0 +1,199 @@
+"""Run a validated study: output folder, provenance, the runs of a sweep, figures.
+
+Data flows one way: config -> scene (geometry, model, solver) -> outputs. This
+module owns the folder and the order of events:
+
+1. resolve the output folder; refuse an existing ``results.h5`` unless
+   ``overwrite`` (nothing is touched before this check passes);
+2. write ``config.yaml`` (the resolved study) and an ``incomplete`` snapshot;
+3. run each point of the sweep, snapshotting ``results.h5`` after each one;
+4. draw the figures and mark the file ``complete`` (or ``failed``).
+
+Under MPI, scenes without a mesh spread their runs over the ranks (one rank
+per run); mesh scenes run each point on all ranks. Rank 0 alone writes.
+"""
+from __future__ import annotations
+
+import os
+import platform
+import socket
+import subprocess
+import sys
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import __version__
+from .config import ConfigError, Study
+from .outputs import (STATUS_COMPLETE, STATUS_FAILED, STATUS_INCOMPLETE, ResultsFile,
+                      RunResult)
+from .progress import Progress
+
+RESULTS_NAME, CONFIG_NAME = "results.h5", "config.yaml"
+
+
+class SceneFailure(RuntimeError):
+    """A run that could not finish (solver divergence, NaN): the sweep goes on."""
+
+
+@dataclass
+class Outcome:
+    out_dir: Path
+    failures: list[str]
+
+    @property
+    def exit_code(self) -> int:
+        return 1 if self.failures else 0
+
+
+def _world():
+    try:
+        from mpi4py import MPI
+    except ImportError:  # serial use without MPI installed
+        return None
+    return MPI.COMM_WORLD
+
+
+def output_folder(study: Study, out: str | None, overwrite: bool) -> Path:
+    """The run's folder; ConfigError if it holds results and ``overwrite`` is off,
+    or if it cannot be created. Only creates the folder (when missing)."""
+    folder = Path(out or study.config.output.dir or f"results/{study.config.scene}")
+    key = "--out" if out else "output.dir"
+    if (folder / RESULTS_NAME).exists() and not overwrite:
+        raise ConfigError(study.source, key, f"{folder / RESULTS_NAME} already exists; "
+                          "pass --overwrite to replace it or --out for another folder")
+    if folder.exists() and not folder.is_dir():
+        raise ConfigError(study.source, key, f"{folder} exists and is not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / f".write-test-{os.getpid()}"
+        probe.touch()
+        probe.unlink()
+    except OSError as err:
+        raise ConfigError(study.source, key, f"cannot write to {folder}: {err.strerror}") from None
+    return folder
+
+
+def provenance(study: Study, mpi_size: int) -> dict:
+    """Root attributes of results.h5: what ran, where, with which libraries."""
+    from .compat import library_versions
+
+    attrs = {"viscogrow_version": __version__, "scene": study.config.scene,
+             "model": study.model, "source": study.source, "config": study.resolved_yaml(),
+             "host": socket.gethostname(), "platform": platform.platform(),
+             "python_version": platform.python_version(), "mpi_size": mpi_size,
+             "git_revision": _git_revision()}
+    attrs.update({f"{name}_version": version for name, version in library_versions().items()})
+    return attrs
+
+
+def _git_revision() -> str:
+    try:
+        here = Path(__file__).resolve().parent
+        revision = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"],
+                                  capture_output=True, text=True, timeout=5)
+        return revision.stdout.strip() if revision.returncode == 0 else "none"
+    except (OSError, subprocess.SubprocessError):
+        return "none"
+
+
+def _label(swept: dict) -> str:
+    return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                     for k, v in swept.items())
+
+
+def _run_one(study: Study, index: int, comm, progress: Progress) -> tuple[RunResult, str | None]:
+    run = study.runs[index]
+    progress.start_run(index, _label(run.swept))
+    try:
+        result = study.scene.run(run.config, study.model, progress, comm)
+    except SceneFailure as err:
+        return RunResult(status=STATUS_FAILED, attrs={"error": str(err)}), str(err)
+    progress(1.0)
+    return result, None
+
+
+def run_study(study: Study, out: str | None = None, overwrite: bool = False,
+              log=sys.stdout) -> Outcome:
+    world = _world()
+    rank, size = (world.rank, world.size) if world is not None else (0, 1)
+    folder = None
+    if rank == 0:
+        try:
+            folder = output_folder(study, out, overwrite)
+        except ConfigError as err:
+            folder = err
+    if world is not None and size > 1:
+        folder = world.bcast(folder, root=0)
+    if isinstance(folder, ConfigError):
+        raise folder
+
+    sweep = bool(study.swept_keys)
+    results = None
+    if rank == 0:
+        (folder / CONFIG_NAME).write_text(_config_text(study))
+        results = ResultsFile(folder / RESULTS_NAME, provenance(study, size))
+        results.write(STATUS_INCOMPLETE, sweep=sweep)
+    progress = Progress(len(study.runs), rank=rank)
+    failures: list[str] = []
+    started = time.time()
+    try:
+        if study.scene.parallel(study.model) == "runs" and world is not None and size > 1:
+            _spread_runs(study, world, progress, results, failures, sweep)
+        else:
+            for index, run in enumerate(study.runs):
+                result, failure = _run_one(study, index, world, progress)
+                if rank == 0:
+                    results.add(run.swept, result)
+                    results.write(STATUS_INCOMPLETE, sweep=sweep)
+                    if failure:
+                        failures.append(f"run {index} ({_label(run.swept) or 'single'}): {failure}")
+        progress.close()
+        if rank == 0 and study.config.output.figures:
+            study.scene.figures(study, results.runs, folder)
+    except BaseException:
+        progress.close()
+        if rank == 0 and results is not None:
+            results.attrs["error"] = traceback.format_exc(limit=3)
+            results.write(STATUS_FAILED, sweep=sweep)
+        raise
+    if rank == 0:
+        results.write(STATUS_FAILED if failures else STATUS_COMPLETE, sweep=sweep)
+        print(f"viscogrow: {len(study.runs)} run(s) of scene {study.config.scene!r} "
+              f"({study.model}) in {time.time() - started:.1f} s -> {folder / RESULTS_NAME}",
+              file=log)
+        for failure in failures:
+            print(f"viscogrow: failed: {failure}", file=sys.stderr)
+    return Outcome(folder, failures)
+
+
+def _spread_runs(study, world, progress, results, failures, sweep) -> None:
+    """Round-robin over ranks, one rank per run; rank 0 gathers after each round."""
+    from mpi4py import MPI
+
+    single = MPI.COMM_SELF
+    size = world.size
+    for first in range(0, len(study.runs), size):
+        index = first + world.rank
+        mine = _run_one(study, index, single, progress) if index < len(study.runs) else None
+        gathered = world.gather(mine, root=0)
+        if world.rank == 0:
+            for offset, item in enumerate(gathered):
+                if item is None:
+                    continue
+                result, failure = item
+                run = study.runs[first + offset]
+                results.add(run.swept, result)
+                if failure:
+                    failures.append(f"run {first + offset} ({_label(run.swept)}): {failure}")
+            results.write(STATUS_INCOMPLETE, sweep=sweep)
+
+
+def _config_text(study: Study) -> str:
+    import yaml
+
+    text = study.resolved_yaml()
+    if study.raw.get("sweep") is not None:
+        text += yaml.safe_dump({"sweep": study.raw["sweep"]}, sort_keys=False)
+    return f"# resolved from {study.source} by viscogrow {__version__}\n" + text
