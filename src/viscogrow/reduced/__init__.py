@@ -1,0 +1,5 @@
+"""Mesh-free reduced models: scenes whose answer is a system of ODEs.
+
+- :mod:`.channel`: the two stress ODEs of the frictionless channel;
+- :mod:`.wrinkle`: the m_xx, m_yy, Y_k system of the wrinkling layer.
+"""
