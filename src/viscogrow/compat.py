@@ -66,14 +66,13 @@ def _new_api() -> bool:
 
 # --- elements and spaces -----------------------------------------------------
 
-def element(mesh, family: str, degree: int, shape: tuple[int, ...] = (),
-            symmetric: bool = False):
+def element(mesh, family: str, degree: int, shape: tuple[int, ...] = ()):
     """A scalar, vector (``shape=(d,)``) or tensor (``shape=(d, d)``) element."""
     if _new_api():
         import basix.ufl
 
         return basix.ufl.element(family, mesh.topology.cell_name(), degree,
-                                 shape=shape or None, symmetry=symmetric or None)
+                                 shape=shape or None)
     import ufl
 
     cell = mesh.ufl_cell()
@@ -81,8 +80,7 @@ def element(mesh, family: str, degree: int, shape: tuple[int, ...] = (),
         return ufl.FiniteElement(family, cell, degree)
     if len(shape) == 1:
         return ufl.VectorElement(family, cell, degree, dim=shape[0])
-    return ufl.TensorElement(family, cell, degree, shape=shape,
-                             symmetry=True if symmetric else None)
+    return ufl.TensorElement(family, cell, degree, shape=shape)
 
 
 def mixed_element(elements: Sequence):

@@ -1,0 +1,10 @@
+"""Finite-element solver of the growing-Maxwell model (DOLFINx + PETSc).
+
+    result = solve_fem(FEMProblem(mesh, facet_tags, names, material, growth_rate,
+                                  {"wall_left": BoundaryCondition("frictionless"), ...},
+                                  end_time=2.0, dt=0.01))
+"""
+from viscogrow.fem.problem import BoundaryCondition, FEMProblem, FEMResult
+from viscogrow.fem.stepping import solve_fem
+
+__all__ = ["BoundaryCondition", "FEMProblem", "FEMResult", "solve_fem"]

@@ -1,0 +1,118 @@
+"""Scalar diagnostics of a state: domain and boundary means, probe values.
+
+All integrals come from one compiled form: with psi the test function of a
+vector DG0 space with one component per quantity,
+
+    int_Omega sum_k q_k psi_k dx + int_Gamma_b sum_k r_k psi_k ds(b)
+
+assembles, cell by cell, every integral at once; summing the owned cells
+(and over ranks) gives int q_k dx and int r_k ds. Means divide by the domain
+area or boundary length.
+"""
+from __future__ import annotations
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+
+from viscogrow import compat
+from viscogrow.fem.spaces import PRESSURE, VELOCITY, as_symmetric_tensor, stress_index
+
+COMPONENTS = {"xx": (0, 0), "xy": (0, 1), "yy": (1, 1)}
+
+
+class Diagnostics:
+    def __init__(self, problem, w: fem.Function, sigma):
+        mesh = problem.mesh
+        self.mesh = mesh
+        fields = ufl.split(w)
+        v, p = fields[VELOCITY], fields[PRESSURE]
+        modes = range(len(problem.material.modes))
+        stresses = [as_symmetric_tensor(fields[stress_index(i)]) for i in modes]
+        total = sum(stresses[1:], stresses[0])
+        n = ufl.FacetNormal(mesh)
+        ds = ufl.Measure("ds", domain=mesh, subdomain_data=problem.facet_tags)
+
+        domain = {"area": 1.0 + 0 * p, "p": p}
+        for name, (i, j) in COMPONENTS.items():
+            domain[f"S_{name}"] = total[i, j]
+            domain[f"sigma_{name}"] = sigma[i, j]
+            if len(stresses) > 1:
+                for k, S in enumerate(stresses):
+                    domain[f"S{k}_{name}"] = S[i, j]
+        boundary = {}
+        tangent = ufl.as_vector([-n[1], n[0]])
+        for name, tag in problem.boundary_names.items():
+            traction = ufl.dot(sigma, n)
+            boundary[name] = {"length": 1.0 + 0 * p, "sigma_nn": ufl.dot(traction, n),
+                              "sigma_nt": ufl.dot(traction, tangent),
+                              "flux": ufl.dot(v, n)}
+        self.domain_keys = list(domain)
+        self.boundary_keys = [(name, key) for name in boundary for key in boundary[name]]
+        size = len(self.domain_keys) + len(self.boundary_keys)
+        space = compat.function_space(mesh, compat.element(mesh, "DG", 0, shape=(size,)))
+        psi = ufl.TestFunction(space)
+        integrand = sum(q * psi[k] for k, q in enumerate(domain.values())) * ufl.dx
+        offset = len(self.domain_keys)
+        for k, (name, key) in enumerate(self.boundary_keys):
+            integrand += boundary[name][key] * psi[offset + k] * ds(problem.boundary_names[name])
+        self.form = fem.form(integrand)
+        self.size = size
+        self.owned_cells = mesh.topology.index_map(mesh.topology.dim).size_local
+        self.probe_points = np.array([[px, py, 0.0] for px, py in problem.probes]).reshape(-1, 3)
+        self.probe_cells = (compat.cells_containing(mesh, self.probe_points)
+                            if len(self.probe_points) else np.zeros(0, dtype=np.int32))
+        # each probe is evaluated by the lowest rank that holds it
+        holder = np.where(self.probe_cells >= 0, mesh.comm.rank, mesh.comm.size)
+        self.probe_owner = mesh.comm.allreduce(holder, op=MPI.MIN)
+        if np.any(self.probe_owner == mesh.comm.size):
+            missing = self.probe_points[self.probe_owner == mesh.comm.size]
+            raise ValueError(f"probe points outside the mesh: {missing[:, :2].tolist()}")
+
+    def integrals(self) -> dict[str, float]:
+        vector = fem.assemble_vector(self.form)
+        local = vector.array[:self.owned_cells * self.size].reshape(-1, self.size).sum(axis=0)
+        total = self.mesh.comm.allreduce(local, op=MPI.SUM)
+        values = {}
+        area = total[self.domain_keys.index("area")]
+        for k, key in enumerate(self.domain_keys):
+            if key != "area":
+                values[f"mean_{key}"] = total[k] / area
+        offset = len(self.domain_keys)
+        lengths = {name: total[offset + k] for k, (name, key) in enumerate(self.boundary_keys)
+                   if key == "length"}
+        for k, (name, key) in enumerate(self.boundary_keys):
+            if key == "flux":
+                values[f"flux_{name}"] = total[offset + k]
+            elif key != "length":
+                values[f"{key}_{name}"] = total[offset + k] / lengths[name]
+        return values
+
+    def probes(self, pressure, stresses) -> dict[str, float]:
+        """Excess stresses (per mode if several, and total), p and sigma = S - p I at the probes.
+
+        The solvent stress is left out of the probe sigma (it needs grad v)."""
+        values = {}
+        comm = self.mesh.comm
+        mine = self.probe_owner == comm.rank
+        points, cells = self.probe_points[mine], self.probe_cells[mine]
+        local = np.zeros((len(self.probe_points), 1 + 3 * len(stresses)))
+        if len(points):
+            local[mine, 0] = pressure.eval(points, cells).reshape(len(points))
+            for k, S in enumerate(stresses):
+                local[mine, 1 + 3 * k:4 + 3 * k] = S.eval(points, cells).reshape(len(points), 3)
+        data = comm.allreduce(local, op=MPI.SUM)
+        for index in range(len(self.probe_points)):
+            p = data[index, 0]
+            tensors = [data[index, [1 + 3 * k, 2 + 3 * k, 2 + 3 * k, 3 + 3 * k]].reshape(2, 2)
+                       for k in range(len(stresses))]
+            total = sum(tensors)
+            values[f"probe{index}_p"] = p
+            for name, (i, j) in COMPONENTS.items():
+                values[f"probe{index}_S_{name}"] = total[i, j]
+                values[f"probe{index}_sigma_{name}"] = total[i, j] - p * (i == j)
+                if len(stresses) > 1:
+                    for k, S in enumerate(tensors):
+                        values[f"probe{index}_S{k}_{name}"] = S[i, j]
+        return values

@@ -1,0 +1,186 @@
+"""Weak form of the growing-Maxwell model at the new time level t_{n+1}.
+
+Unknowns w = (v, p, S_1..S_m), tests (w_v, q, T_1..T_m), L = grad v and the
+growth-corrected rate of strain  E(v) = L + L^T - 2g/D I.
+
+Mode i (paper eq. ``const-viscoel-grow``; (a, b, c) from the material) with
+the upper-convected derivative corrected for growth, K = L - g/D I:
+
+    R_i = a (dS_i/dt + v.grad S_i - K S_i - S_i K^T) + b S_i - c E(v) - Q_i
+    F_i = sum_K int_K R_i : T_i dx
+          + a int_{interior facets} ( -(v.n) [S_i] : {T_i} + |v.n|/2 [S_i] : [T_i] ) dS
+          - a int_{boundary} min(v.n, 0) (S_i - S_in) : T_i ds
+
+The facet terms are the upwind discretisation of v.grad S for discontinuous
+S ([.] the jump, {.} the average, n = n^+): on each element boundary only the
+inflow side (v.n < 0) sees the upstream value; dropping the |v.n|/2 penalty
+(``stabilisation="none"``) gives central fluxes. For continuous stresses the
+facet terms vanish and SUPG adds  int delta R_i : (v.grad T_i) dx  with
+delta = (4|v|^2/h^2 + 4/dt^2)^(-1/2). Every term of the transport carries the
+factor a, so the viscous mode (a = 0) is the algebraic S_i = eta E(v) + Q_i.
+
+Time derivative (variable-step BDF, first step implicit Euler):
+
+    dS/dt ~ (alpha_0 S^{n+1} + alpha_1 S^n + alpha_2 S^{n-1}) / dt
+
+with (alpha) = (1, -1, 0) for Euler and, for BDF2 with step ratio
+omega = dt_{n+1}/dt_n, ((1 + 2 omega)/(1 + omega), -(1 + omega), omega^2/(1 + omega)).
+
+Momentum and growth, with sigma = sum_i S_i + eta_s E(v) - p I:
+
+    F_v = int sigma : grad w_v + Gamma (v - v_s).w_v - f.w_v dx + sum_navier int xi v.w_v ds
+    F_p = -int (div v - g) q dx
+
+The Navier term is the weak tangential traction t.sigma.n = -xi v.t (v.n = 0
+is strong there, so v.w_v = (v.t)(w_v.t)). Every parameter is a
+``fem.Constant`` so one compiled form serves all parameter values and times.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from petsc4py import PETSc
+
+from viscogrow.fem.problem import FEMProblem
+from viscogrow.fem.spaces import PRESSURE, VELOCITY, as_symmetric_tensor, stress_index
+
+
+def _constant(mesh, value: float) -> fem.Constant:
+    return fem.Constant(mesh, PETSc.ScalarType(value))
+
+
+@dataclass
+class TimeLevel:
+    """Constants of the step t_n -> t_{n+1} = t (BDF weights alpha_0..2)."""
+
+    t: fem.Constant
+    dt: fem.Constant
+    alpha: tuple[fem.Constant, fem.Constant, fem.Constant]
+
+    @classmethod
+    def create(cls, mesh) -> "TimeLevel":
+        return cls(_constant(mesh, 0.0), _constant(mesh, 1.0),
+                   tuple(_constant(mesh, value) for value in (1.0, -1.0, 0.0)))
+
+    def set(self, t_new: float, dt: float, previous_dt: float | None) -> None:
+        """BDF2 weights if ``previous_dt`` is given, implicit Euler otherwise."""
+        self.t.value = t_new
+        self.dt.value = dt
+        if previous_dt is None:
+            weights = (1.0, -1.0, 0.0)
+        else:
+            omega = dt / previous_dt
+            weights = ((1 + 2 * omega) / (1 + omega), -(1 + omega), omega ** 2 / (1 + omega))
+        for constant, value in zip(self.alpha, weights):
+            constant.value = value
+
+
+@dataclass
+class ModeConstants:
+    a: fem.Constant
+    b: fem.Constant
+    c: fem.Constant
+
+
+def growth_rate_ufl(problem: FEMProblem, x, t):
+    """g(x, y, t); a constant g becomes a ``fem.Constant`` so forms are reused."""
+    if problem.growth_rate.is_constant:
+        return _constant(problem.mesh, problem.growth_rate.value())
+    return problem.growth_rate.to_ufl(x, t)
+
+
+def growth_corrected_strain_rate(v, g, dim: int):
+    """E(v) = L + L^T - 2g/D I."""
+    L = ufl.grad(v)
+    return L + L.T - 2 * g / dim * ufl.Identity(dim)
+
+
+def upper_convected_transport(S, v, g, dim: int):
+    """v.grad S - K S - S K^T with K = L - g/D I."""
+    K = ufl.grad(v) - g / dim * ufl.Identity(dim)
+    return ufl.dot(ufl.grad(S), v) - K * S - S * K.T
+
+
+@dataclass
+class Forms:
+    residual: ufl.Form
+    jacobian: ufl.Form
+    modes: list[ModeConstants]
+    growth_rate: object            # UFL expression of g
+    cauchy_stress: object          # UFL expression of sigma
+    navier_slip: dict[str, fem.Constant]
+
+
+def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Function,
+                          w_older: fem.Function, time: TimeLevel) -> Forms:
+    """Residual F(w) = F_v + F_p + sum_i F_i and its Jacobian (module docstring)."""
+    mesh = problem.mesh
+    dim = mesh.geometry.dim
+    x = ufl.SpatialCoordinate(mesh)
+    n = ufl.FacetNormal(mesh)
+    h = ufl.CellDiameter(mesh)
+    ds = ufl.Measure("ds", domain=mesh, subdomain_data=problem.facet_tags)
+    dS = ufl.Measure("dS", domain=mesh)
+    t = time.t
+
+    fields = ufl.split(w)
+    tests = ufl.TestFunctions(w.function_space)
+    v, p = fields[VELOCITY], fields[PRESSURE]
+    w_v, q = tests[VELOCITY], tests[PRESSURE]
+    g = growth_rate_ufl(problem, x, t)
+    strain_rate = growth_corrected_strain_rate(v, g, dim)
+    vn = ufl.dot(v, n)
+    vn_facet = ufl.dot(v("+"), n("+"))
+    inflow = (vn - abs(vn)) / 2  # min(v.n, 0)
+
+    modes = []
+    total_stress = 0
+    F = 0
+    for i, mode in enumerate(problem.material.modes):
+        constants = ModeConstants(*(_constant(mesh, value)
+                                    for value in mode.constitutive_coefficients()))
+        modes.append(constants)
+        a, b, c = constants.a, constants.b, constants.c
+        k = stress_index(i)
+        S, T = as_symmetric_tensor(fields[k]), as_symmetric_tensor(tests[k])
+        S_old = as_symmetric_tensor(ufl.split(w_old)[k])
+        S_older = as_symmetric_tensor(ufl.split(w_older)[k])
+        dS_dt = (time.alpha[0] * S + time.alpha[1] * S_old + time.alpha[2] * S_older) / time.dt
+        R = a * (dS_dt + upper_convected_transport(S, v, g, dim)) + b * S - c * strain_rate
+        if problem.stress_source is not None:
+            R = R - problem.stress_source(x, t, i)
+        F += ufl.inner(R, T) * ufl.dx
+        if problem.stress_family == "DG":
+            F += -a * vn_facet * ufl.inner(ufl.jump(S), ufl.avg(T)) * dS
+            if problem.stabilisation == "upwind":
+                F += a * abs(vn_facet) / 2 * ufl.inner(ufl.jump(S), ufl.jump(T)) * dS
+        elif problem.stabilisation == "supg":
+            delta = 1 / ufl.sqrt(4 * ufl.dot(v, v) / h ** 2 + 4 / time.dt ** 2)
+            F += delta * ufl.inner(R, ufl.dot(ufl.grad(T), v)) * ufl.dx
+        for name, tag in problem.boundary_names.items():
+            condition = problem.boundary_conditions[name]
+            S_in = condition.stress(x, t, i) if condition.stress is not None else 0 * S
+            F += -a * inflow * ufl.inner(S - S_in, T) * ds(tag)
+        total_stress = total_stress + S
+
+    eta_s = _constant(mesh, problem.material.solvent_viscosity)
+    sigma = total_stress + eta_s * strain_rate - p * ufl.Identity(dim)
+    F += ufl.inner(sigma, ufl.grad(w_v)) * ufl.dx
+    F += -(ufl.div(v) - g) * q * ufl.dx
+    if problem.drag:
+        substrate = (problem.substrate_velocity(x, t) if problem.substrate_velocity
+                     else ufl.as_vector([0.0] * dim))
+        F += _constant(mesh, problem.drag) * ufl.dot(v - substrate, w_v) * ufl.dx
+    if problem.body_force is not None:
+        F += -ufl.dot(problem.body_force(x, t), w_v) * ufl.dx
+    navier_slip = {}
+    for name, condition in problem.boundary_conditions.items():
+        if condition.kind == "navier_slip":
+            navier_slip[name] = _constant(mesh, condition.slip)
+            F += navier_slip[name] * ufl.dot(v, w_v) * ds(problem.boundary_names[name])
+
+    J = ufl.derivative(F, w, ufl.TrialFunction(w.function_space))
+    return Forms(F, J, modes, g, sigma, navier_slip)

@@ -1,0 +1,144 @@
+"""What a growing-Maxwell finite-element run needs, and what it returns.
+
+The model (paper eqs. ``const-viscoel-grow``, ``lodge-modes``, DESIGN.md §2)
+for modes i = 1..m with coefficients (a_i, b_i, c_i) of
+:meth:`viscogrow.material.MaxwellMode.constitutive_coefficients`:
+
+    a_i (dS_i/dt + v.grad S_i - (L - g/D I) S_i - S_i (L - g/D I)^T) + b_i S_i
+        = c_i (L + L^T - 2g/D I) + Q_i                               (constitutive)
+    div v = g                                                          (growth)
+    div(sum_i S_i + eta_s (L + L^T - 2g/D I) - p I) + f - Gamma (v - v_s) = 0
+
+with L = grad v, the solvent viscosity eta_s (Oldroyd-B), substrate drag Gamma,
+body force f and stress source Q_i (both zero unless a manufactured solution
+asks for them). The Cauchy stress is sigma = sum_i S_i + eta_s (...) - p I.
+
+Callables describing fields take the UFL spatial coordinate ``x`` and the
+time ``t`` (a ``dolfinx.fem.Constant``) and return UFL expressions, so that
+every form is compiled once and reused at all times.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from viscogrow.expressions import Expression
+from viscogrow.material import Material
+
+BOUNDARY_KINDS = ("frictionless", "symmetry", "no_slip", "navier_slip",
+                  "traction_free", "inflow")
+
+
+@dataclass
+class BoundaryCondition:
+    """A boundary condition, attached to a boundary by name in :class:`FEMProblem`.
+
+    ``frictionless`` and ``symmetry``: v.n = 0, zero tangential traction.
+    ``no_slip``: v = 0.
+    ``navier_slip``: v.n = 0, tangential traction t.sigma.n = -slip v.t
+    (``slip`` is the friction coefficient xi of the SI, in Pa s / m).
+    ``traction_free``: sigma n = 0 (an outlet).
+    ``inflow``: v = velocity(x, t); where v.n < 0 the material enters with
+    the excess stress stress(x, t, mode_index) (default stress-free).
+
+    v.n = 0 is imposed strongly and needs an axis-aligned straight boundary.
+    On every boundary, material that enters (v.n < 0) without a prescribed
+    stress enters stress-free.
+    """
+
+    kind: str
+    slip: float = 0.0
+    velocity: Callable[[Any, Any], Any] | None = None
+    stress: Callable[[Any, Any, int], Any] | None = None
+
+    def __post_init__(self):
+        if self.kind not in BOUNDARY_KINDS:
+            raise ValueError(f"unknown boundary condition {self.kind!r} "
+                             f"(known: {', '.join(BOUNDARY_KINDS)})")
+        if self.kind == "inflow" and self.velocity is None:
+            raise ValueError("an inflow boundary needs a velocity")
+        if self.kind == "navier_slip" and self.slip < 0:
+            raise ValueError("the Navier slip coefficient xi must be >= 0")
+
+
+@dataclass
+class FEMProblem:
+    """Parameters of one run. Discretisation: Taylor-Hood (P2/P1) for (v, p) and,
+    by default, discontinuous P1 stresses with upwind fluxes (see ``forms``)."""
+
+    mesh: Any
+    facet_tags: Any
+    boundary_names: dict[str, int]
+    material: Material
+    growth_rate: Expression
+    boundary_conditions: dict[str, BoundaryCondition]
+    end_time: float
+    dt: float
+    scheme: str = "bdf2"                 # "euler" | "bdf2"
+    adaptive: bool = False               # adapt dt to a local-error estimate of the stress
+    time_tolerance: float = 1e-4         # relative local error per step when adaptive
+    min_dt: float = 0.0
+    max_dt: float = np.inf
+    velocity_degree: int = 2             # pressure degree is velocity_degree - 1
+    stress_degree: int = 1
+    stress_family: str = "DG"            # "DG" (upwind fluxes) | "CG" (SUPG)
+    stabilisation: str = "upwind"        # DG: "upwind" | "none";  CG: "supg" | "none"
+    drag: float = 0.0                    # substrate drag coefficient Gamma
+    substrate_velocity: Callable[[Any, Any], Any] | None = None
+    body_force: Callable[[Any, Any], Any] | None = None            # f(x, t)
+    stress_source: Callable[[Any, Any, int], Any] | None = None    # Q_i(x, t, i)
+    initial_stress: Callable[[Any, int], Any] | None = None        # S_i(x, 0); default 0
+    initial_velocity: Callable[[Any], Any] | None = None           # Newton's first guess
+    linear_solver: str = "mumps"         # "mumps" | "fieldsplit"
+    petsc_options: dict[str, Any] = field(default_factory=dict)   # passed verbatim
+    newton_rtol: float = 1e-10
+    newton_atol: float = 1e-12
+    max_newton_iterations: int = 25
+    probes: list[tuple[float, float]] = field(default_factory=list)
+    xdmf_path: str | None = None
+    xdmf_times: list[float] | None = None   # write at these times (nearest step) ...
+    xdmf_every: int = 0                      # ... or every n steps (0: first and last only)
+
+    def __post_init__(self):
+        if self.scheme not in ("euler", "bdf2"):
+            raise ValueError(f"unknown time scheme {self.scheme!r} (euler | bdf2)")
+        if self.linear_solver not in ("mumps", "fieldsplit"):
+            raise ValueError(f"unknown linear solver {self.linear_solver!r} "
+                             "(mumps | fieldsplit)")
+        allowed = {"DG": ("upwind", "none"), "CG": ("supg", "none")}
+        if self.stress_family not in allowed:
+            raise ValueError(f"unknown stress family {self.stress_family!r} (DG | CG)")
+        if self.stabilisation not in allowed[self.stress_family]:
+            raise ValueError(f"stabilisation {self.stabilisation!r} does not apply to "
+                             f"{self.stress_family} stresses "
+                             f"(use {' | '.join(allowed[self.stress_family])})")
+        unknown = set(self.boundary_conditions) - set(self.boundary_names)
+        if unknown:
+            raise ValueError(f"boundary conditions on unknown boundaries {sorted(unknown)} "
+                             f"(the mesh has {sorted(self.boundary_names)})")
+        if not self.dt > 0 or not self.end_time > 0:
+            raise ValueError("dt and end_time must be positive")
+
+
+@dataclass
+class FEMResult:
+    """Time series (one entry per time level, t = 0 included) and the final state.
+
+    ``diagnostics`` maps names to 1-D arrays of len(t): ``mean_<q>`` domain
+    averages, ``sigma_nn_<boundary>`` / ``sigma_nt_<boundary>`` boundary means of
+    the normal / tangential Cauchy traction, ``flux_<boundary>`` the outward
+    volume flux, ``probe<k>_<q>`` values at the probe points, and per step
+    ``newton_iterations``, ``ksp_iterations``, ``dt``. Quantities ``q``: ``S_xx``,
+    ``S_xy``, ``S_yy`` (total excess stress), ``S<i>_xx``... (mode i), ``p``,
+    ``sigma_xx``, ``sigma_xy``, ``sigma_yy``.
+    """
+
+    t: np.ndarray
+    diagnostics: dict[str, np.ndarray]
+    dofs: int
+    velocity: Any                 # final dolfinx Functions (collapsed)
+    pressure: Any
+    stresses: list                # one per mode
+    solution: Any = None          # the mixed Function (v, p, S_1..S_m)

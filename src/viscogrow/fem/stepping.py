@@ -1,0 +1,196 @@
+"""Time stepping of the growing-Maxwell model: :func:`solve_fem`.
+
+Each step t_n -> t_{n+1} solves the fully implicit system of ``forms.py`` for
+(v, p, S_i)^{n+1} with one SNES Newton solve, starting from the previous
+state. The flow is quasi-static (no inertia), so only the stresses carry
+history; the first BDF2 step is implicit Euler, which keeps second order.
+
+Adaptive steps control the local error of the stresses with the estimate
+
+    err = max |S^{n+1} - S_pred| / (tol max(max |S^{n+1}|, max |S|_history))
+
+where S_pred = S^n + (dt_{n+1}/dt_n)(S^n - S^{n-1}) is the linear
+extrapolation: S^{n+1} - S_pred = O(dt^2) measures the curvature of S(t).
+A step with err > 1 is repeated with a smaller dt; the next dt is
+dt min(2, max(0.2, 0.9 err^(-1/2))).
+
+If no boundary prescribes the normal traction (no ``traction_free``
+boundary), p is fixed only up to a constant: it is normalised to zero mean.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+
+from viscogrow import compat
+from viscogrow.fem.boundary import dirichlet_conditions
+from viscogrow.fem.diagnostics import Diagnostics
+from viscogrow.fem.fields import FieldWriter
+from viscogrow.fem.forms import TimeLevel, growing_maxwell_forms
+from viscogrow.fem.newton import NewtonSolver
+from viscogrow.fem.problem import FEMProblem, FEMResult
+from viscogrow.fem.spaces import PRESSURE, VELOCITY, mixed_space, stress_index
+
+
+def _assign_initial_state(problem: FEMProblem, W, w: fem.Function) -> None:
+    x = ufl.SpatialCoordinate(problem.mesh)
+    pieces = []
+    if problem.initial_velocity is not None:
+        pieces.append((VELOCITY, problem.initial_velocity(x)))
+    if problem.initial_stress is not None:
+        pieces += [(stress_index(i), problem.initial_stress(x, i))
+                   for i in range(len(problem.material.modes))]
+    for sub, value in pieces:
+        space, dofs = W.sub(sub).collapse()
+        function = fem.Function(space)
+        function.interpolate(compat.expression(value, space))
+        w.x.array[dofs] = function.x.array
+    w.x.scatter_forward()
+
+
+class _Fields:
+    """Collapsed copies of v, p and S_i (sub-spaces and dof maps built once)."""
+
+    def __init__(self, W, number_of_modes: int):
+        subs = [VELOCITY, PRESSURE] + [stress_index(i) for i in range(number_of_modes)]
+        collapsed = [W.sub(sub).collapse() for sub in subs]
+        self.spaces = [space for space, _ in collapsed]
+        self.dofs = [np.asarray(dofs) for _, dofs in collapsed]
+
+    def extract(self, w: fem.Function) -> list[fem.Function]:
+        """New Functions (v, p, S_1..S_m) holding the values of ``w``, ghosts included."""
+        functions = []
+        for space, dofs in zip(self.spaces, self.dofs):
+            function = fem.Function(space)
+            function.x.array[:] = w.x.array[dofs]
+            functions.append(function)
+        return functions
+
+
+class _StressLevels:
+    """Owned stress dofs, for the error estimate of adaptive steps."""
+
+    def __init__(self, W, number_of_modes: int):
+        owned = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
+        dofs = np.concatenate([W.sub(stress_index(i)).collapse()[1]
+                               for i in range(number_of_modes)])
+        self.dofs = dofs[dofs < owned]
+        self.comm = W.mesh.comm
+        self.history = 0.0
+
+    def max_abs(self, array: np.ndarray) -> float:
+        local = np.max(np.abs(array[self.dofs]), initial=0.0)
+        return self.comm.allreduce(local, op=MPI.MAX)
+
+    def error(self, new, old, older, ratio: float, tolerance: float) -> float:
+        predicted = old[self.dofs] + ratio * (old[self.dofs] - older[self.dofs])
+        difference = self.comm.allreduce(
+            np.max(np.abs(new[self.dofs] - predicted), initial=0.0), op=MPI.MAX)
+        scale = max(self.max_abs(new), self.history)
+        return 0.0 if scale == 0.0 else difference / (tolerance * scale)
+
+
+def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = None,
+              on_step: Callable[[int, float, dict], None] | None = None) -> FEMResult:
+    """Integrate from the initial state to ``problem.end_time``.
+
+    ``progress(t)`` is called after each accepted step; ``on_step(step, t, values)``
+    receives that step's diagnostics (see :class:`FEMResult`)."""
+    mesh = problem.mesh
+    number_of_modes = len(problem.material.modes)
+    W = mixed_space(mesh, problem.velocity_degree, problem.stress_family,
+                    problem.stress_degree, number_of_modes)
+    w, w_old, w_older = fem.Function(W), fem.Function(W), fem.Function(W)
+    time = TimeLevel.create(mesh)
+    forms = growing_maxwell_forms(problem, w, w_old, w_older, time)
+    dirichlet = dirichlet_conditions(problem, W, time.t)
+    residual, jacobian = fem.form(forms.residual), fem.form(forms.jacobian)
+    solver = NewtonSolver(residual, jacobian, w, dirichlet.bcs, problem.linear_solver,
+                          problem.petsc_options, problem.newton_rtol, problem.newton_atol,
+                          problem.max_newton_iterations, number_of_modes,
+                          pressure_nullspace=not dirichlet.fixes_pressure)
+    diagnostics = Diagnostics(problem, w, forms.cauchy_stress)
+    fields = _Fields(W, number_of_modes)
+    if not dirichlet.fixes_pressure:
+        pressure_integral = fem.form(ufl.split(w)[PRESSURE] * ufl.dx)
+        area = mesh.comm.allreduce(
+            fem.assemble_scalar(fem.form(fem.Constant(mesh, 1.0) * ufl.dx(domain=mesh))),
+            op=MPI.SUM)
+
+    _assign_initial_state(problem, W, w)
+    w_old.x.array[:] = w.x.array
+    stress_levels = _StressLevels(W, number_of_modes)
+    writer = (FieldWriter(problem.xdmf_path, mesh, number_of_modes)
+              if problem.xdmf_path else None)
+    pending_xdmf = sorted(problem.xdmf_times or [])
+
+    times, records = [], []
+    t, dt, previous_dt, step = 0.0, problem.dt, None, 0
+    end = problem.end_time
+    while t < end * (1 - 1e-12):
+        dt = min(dt, end - t)
+        if end - t - dt < 1e-9 * dt:
+            dt = end - t
+        bdf2 = problem.scheme == "bdf2" and previous_dt is not None
+        time.set(t + dt, dt, previous_dt if bdf2 else None)
+        dirichlet.update()
+        newton_iterations, ksp_iterations = solver.solve()
+        if not dirichlet.fixes_pressure:
+            mean = mesh.comm.allreduce(fem.assemble_scalar(pressure_integral), op=MPI.SUM) / area
+            w.x.array[fields.dofs[PRESSURE]] -= mean
+
+        next_dt = dt
+        if problem.adaptive and previous_dt is not None:
+            error = stress_levels.error(w.x.array, w_old.x.array, w_older.x.array,
+                                        dt / previous_dt, problem.time_tolerance)
+            factor = min(2.0, max(0.2, 0.9 / math.sqrt(error))) if error > 0 else 2.0
+            if error > 1.0 and dt * factor >= problem.min_dt:
+                w.x.array[:] = w_old.x.array
+                dt *= factor
+                continue
+            next_dt = min(max(dt * factor, problem.min_dt), problem.max_dt)
+
+        step += 1
+        t += dt
+        stress_levels.history = max(stress_levels.history, stress_levels.max_abs(w.x.array))
+        w_older.x.array[:] = w_old.x.array
+        w_old.x.array[:] = w.x.array
+        previous_dt, dt = dt, next_dt
+
+        velocity, pressure, *stresses = fields.extract(w)
+        values = diagnostics.integrals()
+        values.update(diagnostics.probes(pressure, stresses))
+        values.update(newton_iterations=newton_iterations, ksp_iterations=ksp_iterations,
+                      dt=previous_dt)
+        times.append(t)
+        records.append(values)
+
+        finished = t >= end * (1 - 1e-12)
+        if writer is not None:
+            due = (step == 1 or finished if not (problem.xdmf_every or pending_xdmf)
+                   else bool(problem.xdmf_every) and step % problem.xdmf_every == 0)
+            while pending_xdmf and pending_xdmf[0] <= t * (1 + 1e-12):
+                pending_xdmf.pop(0)
+                due = True
+            if due:
+                writer.write(t, velocity, pressure, stresses)
+        if progress is not None:
+            progress(t)
+        if on_step is not None:
+            on_step(step, t, values)
+
+    if writer is not None:
+        writer.close()
+    solver.destroy()
+    diagnostics_arrays = {key: np.array([record[key] for record in records])
+                          for key in records[0]}
+    velocity, pressure, *stresses = fields.extract(w)
+    return FEMResult(
+        t=np.array(times), diagnostics=diagnostics_arrays,
+        dofs=W.dofmap.index_map.size_global * W.dofmap.index_map_bs,
+        velocity=velocity, pressure=pressure, stresses=stresses, solution=w)
