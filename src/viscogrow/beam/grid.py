@@ -1,0 +1,74 @@
+"""Finite differences in the initial arclength s for the beam.
+
+Nodes s_i = i h, h = 1/(N - 1), on the whole beam s in [0, 1] (lengths in
+units of L0). Pinned ends carry no torque, T = 0, which for a beam undeformed
+at t = 0 means theta' = 0 (SI ``sec:small-angle``); the one-sided
+second difference with the mirror ghost theta_{-1} = theta_1,
+
+    (L theta)_0 = 2 (theta_1 - theta_0) / h^2 ,
+
+keeps O(h^2) accuracy and makes -L the Hessian of the discrete bending energy
+sum_e h (theta_{e+1} - theta_e)^2 / (2 h^2) in the trapezoidal inner product,
+so the discrete equations are again a gradient system (used by the snap
+relaxation). Integrals over s use the trapezoidal rule (O(h^2)).
+
+Antisymmetric half beam. theta(1 - s) = -theta(s) is invariant under the
+beam equations; it is the branch on which the two ends stay level, which the
+SI's purely horizontal load presupposes. The unknowns are then the nodes with
+s >= 1/2; the left neighbour of the first one is the mirror image -theta of a
+node of the half, and each unknown carries the quadrature weight of itself
+and its mirror.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+
+class BeamGrid:
+    """Nodes, unknowns, second difference and quadrature weights."""
+
+    def __init__(self, nodes: int, antisymmetric: bool):
+        self.nodes = nodes
+        self.antisymmetric = antisymmetric
+        self.h = 1.0 / (nodes - 1)
+        self.s = np.linspace(0.0, 1.0, nodes)
+        trapezoid = np.full(nodes, self.h)
+        trapezoid[[0, -1]] = self.h / 2
+        if antisymmetric:
+            first = nodes // 2  # the midpoint node for odd N, just above it for even N
+            self.unknown_nodes = np.arange(first, nodes)
+            mirrors = nodes - 1 - self.unknown_nodes
+            self.weights = np.where(mirrors == self.unknown_nodes, 1.0, 2.0) * trapezoid[first:]
+            # full-beam value of node i: sign[i] * unknowns[source[i]]
+            self._source = np.where(np.arange(nodes) >= first, np.arange(nodes) - first,
+                                    nodes - 1 - np.arange(nodes) - first)
+            self._sign = np.where(np.arange(nodes) >= first, 1.0, -1.0)
+        else:
+            self.unknown_nodes = np.arange(nodes)
+            self.weights = trapezoid
+            self._source = np.arange(nodes)
+            self._sign = np.ones(nodes)
+        self.size = len(self.unknown_nodes)
+        self.laplacian = self._second_difference()
+
+    def _second_difference(self) -> sp.csr_matrix:
+        m, h2 = self.size, self.h ** 2
+        lap = sp.diags([np.ones(m - 1), -2.0 * np.ones(m), np.ones(m - 1)], [-1, 0, 1],
+                       format="lil")
+        lap[m - 1, m - 2] = 2.0  # theta' = 0 at the end s = 1
+        if not self.antisymmetric:
+            lap[0, 1] = 2.0  # theta' = 0 at s = 0
+        elif self.nodes % 2 == 0:
+            lap[0, 0] = -3.0  # ghost -theta_first, the mirror of the first unknown
+        else:
+            lap[0, 1] = 0.0  # ghost -theta_{first+1} cancels the right neighbour
+        return (lap / h2).tocsr()
+
+    def full(self, theta: np.ndarray) -> np.ndarray:
+        """theta at all N nodes from the unknowns (the last axis)."""
+        return self._sign * theta[..., self._source]
+
+    def integral(self, values: np.ndarray) -> float:
+        """Trapezoidal integral over the whole beam of an even function of the unknowns."""
+        return float(self.weights @ values)

@@ -1,0 +1,60 @@
+"""Fictitious-time relaxation to the far branch at a snap (SI ``sec:beam-numerics``).
+
+Past a fold of the quasi-static branch (eq. ``resonance``) Newton has no
+nearby solution. At fixed physical time and fixed memory q the SI evolves
+
+    zeta dtheta/dt~ = b theta'' - c F~ sin(theta) + q*        (F~ from the constraint)
+
+until it is stationary again. The right-hand side is minus the gradient of
+V = int [b theta'^2 / 2 - q* theta] ds + (constraint energy), so this is a
+gradient flow: it ends in the next local minimum, the state after the snap.
+
+Pseudo-transient continuation: implicit Euler in t~, each pseudo-step one SNES
+solve of the same bordered system with the diagonal shift zeta/dt~. The pseudo
+step is controlled by the motion, dt~ <- dt~ min(4, 0.1 / |dtheta|_inf): it
+grows geometrically out of the slow neck just past the fold, limits the motion
+during the snap to 0.1 rad per step, and grows again near the new minimum,
+where a plain Newton solve (shift 0) finishes the relaxation.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .equilibrium import Equilibrium
+
+MOTION_PER_STEP = 0.1  # radians (max norm) per pseudo-step during the snap
+
+
+class RelaxationError(RuntimeError):
+    """The fictitious-time flow did not reach a stationary state."""
+
+
+def relax(equilibrium: Equilibrium, theta: np.ndarray, load: float, drag: float,
+          tolerance: float, max_steps: int):
+    """Relax (theta, load) to a stationary state. Returns (theta, load, newton_iterations)."""
+    pseudo_step = 1e-3 * drag
+    iterations = 0
+    residual = float("nan")
+    try:
+        for _ in range(max_steps):
+            equilibrium.shift = drag / pseudo_step
+            equilibrium.anchor = theta
+            converged, new_theta, new_load, its = equilibrium.solve(theta, load)
+            iterations += its
+            if not converged:
+                pseudo_step /= 4.0
+                continue
+            motion = float(np.max(np.abs(new_theta - theta)))
+            theta, load = new_theta, new_load
+            equilibrium.shift = 0.0
+            residual = np.linalg.norm(equilibrium.residual(np.append(theta, load)))
+            if residual < 1e3 * tolerance and motion < MOTION_PER_STEP:
+                converged, final_theta, final_load, its = equilibrium.solve(theta, load)
+                iterations += its
+                if converged and np.max(np.abs(final_theta - theta)) < MOTION_PER_STEP:
+                    return final_theta, final_load, iterations
+            pseudo_step *= min(4.0, MOTION_PER_STEP / max(motion, 1e-12))
+        raise RelaxationError(f"no stationary state after {max_steps} pseudo-time steps "
+                              f"(last residual {residual:.3g})")
+    finally:
+        equilibrium.shift = 0.0

@@ -1,0 +1,257 @@
+"""The growing viscoelastic beam, ``model: full`` (SI ``sec:beam-numerics``).
+
+Units inside: L0 = 1, I(0) = 1, 1/g = 1, so tau -> g tau and the shape depends
+on g tau alone. Each time step
+
+1. advances q by eq. ``q-evol`` with the chosen scheme (``q_evolution``),
+2. solves eq. ``q-balance`` with the end-to-end constraint by SNES from a
+   linear predictor (``equilibrium``); a solve that fails, or that lands more
+   than ``jump_threshold`` away from the predictor, is not the continuation of
+   the branch,
+3. on such a failure halves the step (accepting every sub-step that succeeds),
+   which walks up to the fold of the branch (eq. ``resonance``) until the step
+   is below ``snap_time_tolerance``; there the state is relaxed in fictitious
+   time (``relaxation``) to the far branch: a snap,
+4. updates the history integrals of the energy (``energy``).
+
+With ``adaptive`` the step is chosen so that the local error of q, estimated
+by the difference to an explicit-Euler step, q_{n+1} - (q_n + dt f_n), stays
+below tolerance (1 + |q|_inf); the step grows at most by 2 and up to
+``max_step``.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+
+from . import seed
+from .energy import RunningEnergy
+from .equilibrium import Equilibrium
+from .grid import BeamGrid
+from .parameters import SCHEMES, BeamParameters
+from .q_evolution import QEvolution
+from .relaxation import RelaxationError, relax
+from .result import BeamResult
+
+PROGRESS_EVERY = 250  # accepted steps between progress callbacks
+
+
+class BeamSolverError(RuntimeError):
+    """The fictitious-time relaxation at a snap did not converge.
+
+    ``last_good_state`` is the BeamResult up to the last accepted step
+    (``complete`` is False), ready to be written.
+    """
+
+    def __init__(self, message: str, last_good_state: BeamResult):
+        super().__init__(message)
+        self.last_good_state = last_good_state
+
+
+class _Run:
+    """The state of one run and its time loop (internal units)."""
+
+    def __init__(self, params: BeamParameters):
+        self.params = params
+        g = params.growth_rate
+        self.inverse_tau = 0.0 if math.isinf(params.relaxation_time) else 1.0 / (g * params.relaxation_time)
+        self.beta = 3.0 * params.thickness_growth_rate / g
+        self.grid = BeamGrid(params.nodes, params.symmetry == "antisymmetric")
+        stiffness = params.spring_constant * params.length ** 3 / params.bending_modulus
+        compliance = 0.0 if params.constraint == "lagrange" else 1.0 / stiffness
+        self.equilibrium = Equilibrium(self.grid, compliance, params.newton_tolerance)
+        self.q_evolution = QEvolution(SCHEMES[params.scheme], self.inverse_tau, self.beta)
+        self.end_time = g * params.end_time
+        self.dt = g * params.dt
+        self.max_step = max(self.dt, g * params.max_step)
+        self.snap_tolerance = g * params.snap_time_tolerance
+        self.newton_iterations = 0
+        self.steps = 0
+        self.rejected = 0
+        self.relaxations = 0
+        self.series = {key: [] for key in ("t", "tip", "energy", "load", "theta")}
+        self.snaps = {key: [] for key in ("t", "jump", "before", "after")}
+        self._seed()
+
+    # -- coefficients of eq. q-balance at time t --------------------------------
+    def _set_level(self, t: float, load_factor: float, q_known: np.ndarray) -> None:
+        eq = self.equilibrium
+        eq.bending = math.exp((self.beta - 1.0) * t)  # (I(t)/I) e^{-t}
+        eq.stretch = math.exp(t)
+        eq.load_factor = load_factor
+        eq.q_known = q_known
+
+    def _slopes(self, theta: np.ndarray) -> np.ndarray:
+        return np.diff(self.grid.full(theta)) / self.grid.h
+
+    def _seed(self) -> None:
+        """Small-angle state at t0, made consistent with the discrete equations."""
+        t0 = self.params.growth_rate * self.params.seed_time
+        shape = -np.cos(np.pi * self.grid.s[self.grid.unknown_nodes])
+        theta = seed.amplitude(t0) * shape
+        load = math.exp((1.0 + self.beta) * t0) * seed.physical_load(t0, self.inverse_tau)
+        bending = math.exp((self.beta - 1.0) * t0)
+        q = load * np.sin(theta) - bending * (self.grid.laplacian @ theta)
+        self._set_level(t0, 1.0, q)
+        converged, theta, load, its = self.equilibrium.solve(theta, load)
+        if not converged:
+            raise BeamSolverError(f"seed_time: Newton found no buckled state at t0 = "
+                                  f"{self.params.seed_time}; try a larger seed_time", None)
+        self.newton_iterations += its
+        self.t, self.theta, self.load = t0, theta, load
+        self.q = q
+        self.previous = None  # (step, theta, load) of the last regular step, for the predictor
+        j1, j2 = seed.history_integrals(t0, self.inverse_tau)
+        shape_slopes = self._slopes(shape)
+        self.energy = RunningEnergy(self.grid.h, self.inverse_tau, t0, self._slopes(theta),
+                                    j1 * shape_slopes, j2 * shape_slopes ** 2)
+        self._store()
+
+    # -- one step ------------------------------------------------------------
+    def _attempt(self, t_new: float):
+        """Try the step to t_new; returns (ok, theta, load, c, q_known)."""
+        step = t_new - self.t
+        c, q_known = self.q_evolution.split(step, self.q, self.theta, self.load)
+        self._set_level(t_new, 1.0 + c, q_known)
+        guess_theta, guess_load = self.theta, self.load
+        if self.previous is not None:
+            ratio = step / self.previous[0]
+            guess_theta = self.theta + ratio * (self.theta - self.previous[1])
+            guess_load = self.load + ratio * (self.load - self.previous[2])
+        converged, theta, load, its = self.equilibrium.solve(guess_theta, guess_load)
+        self.newton_iterations += its
+        ok = converged and np.max(np.abs(theta - guess_theta)) <= self.params.jump_threshold
+        return ok, theta, load, c, q_known
+
+    def _accept(self, t_new, theta, load, c, q_known, snapped: bool) -> None:
+        self.previous = None if snapped else (t_new - self.t, self.theta, self.load)
+        self.t = t_new
+        self.theta, self.load = theta, load
+        self.q = self.q_evolution.new_q(c, q_known, theta, load)
+        self.energy.advance(self.t, self._slopes(theta))
+        self.steps += 1
+
+    def _local_error(self, t_new, theta, load, c, q_known) -> float:
+        """|q_{n+1} - q_{n+1}^{Euler}|_inf / (tolerance (1 + |q_{n+1}|_inf))."""
+        step = t_new - self.t
+        q_new = self.q_evolution.new_q(c, q_known, theta, load)
+        euler = self.q + step * self.q_evolution.rate(self.q, self.theta, self.load)
+        scale = self.params.tolerance * (1.0 + float(np.max(np.abs(q_new))))
+        return float(np.max(np.abs(q_new - euler))) / scale
+
+    # -- output -----------------------------------------------------------------
+    def _store(self) -> None:
+        full = self.grid.full(self.theta)
+        self.series["t"].append(self.t)
+        self.series["tip"].append(full[-1])
+        self.series["energy"].append(self.energy.value() * math.exp(self.beta * self.t))
+        self.series["load"].append(math.exp(-self.t) * self.load)
+        self.series["theta"].append(full)
+
+    def result(self, complete: bool) -> BeamResult:
+        p = self.params
+        g, length, modulus = p.growth_rate, p.length, p.bending_modulus
+        t = np.array(self.series["t"])
+        n = p.nodes
+        return BeamResult(
+            parameters=p,
+            symmetry=("antisymmetric: half beam s >= L0/2 solved, theta(L0 - s) = -theta(s)"
+                      if self.grid.antisymmetric else "none: whole beam solved"),
+            s=length * self.grid.s,
+            t=t / g,
+            tip_angle=np.array(self.series["tip"]),
+            energy=np.array(self.series["energy"]) * modulus / length,
+            load=np.array(self.series["load"]) * modulus / length ** 2,
+            length_ratio=np.exp(t),
+            theta_profiles=np.array(self.series["theta"]).reshape(-1, n),
+            snap_times=np.array(self.snaps["t"]) / g,
+            snap_jumps=np.array(self.snaps["jump"]),
+            snap_profiles_before=np.array(self.snaps["before"]).reshape(-1, n),
+            snap_profiles_after=np.array(self.snaps["after"]).reshape(-1, n),
+            final_theta=self.grid.full(self.theta),
+            newton_iterations=self.newton_iterations, steps=self.steps,
+            rejected_steps=self.rejected, relaxations=self.relaxations, complete=complete)
+
+    # -- the time loop --------------------------------------------------------
+    def run(self, progress: Callable[[float], None] | None) -> BeamResult:
+        p = self.params
+        end, dt = self.end_time, self.dt
+        start = self.t
+        grid_index = 1
+        trial = dt
+        while self.t < end:
+            if p.adaptive:
+                t_new = min(self.t + trial, end)
+            else:
+                target = min(start + grid_index * dt, end)
+                t_new = target if self.t + trial > target - 1e-9 * dt else self.t + trial
+            step = t_new - self.t
+            ok, theta, load, c, q_known = self._attempt(t_new)
+            if ok and p.adaptive:
+                error = self._local_error(t_new, theta, load, c, q_known)
+                growth = 2.0 if error == 0 else min(2.0, max(0.2, 0.9 / math.sqrt(error)))
+                if error > 1.0:
+                    self.rejected += 1
+                    trial = step * growth
+                    continue
+                self._accept(t_new, theta, load, c, q_known, snapped=False)
+                trial = min(self.max_step, step * growth)
+            elif ok:
+                self._accept(t_new, theta, load, c, q_known, snapped=False)
+                trial = min(2.0 * step, dt)
+            elif step > self.snap_tolerance:
+                self.rejected += 1
+                trial = step / 2.0
+                continue
+            else:
+                self._snap(t_new)
+                trial = dt
+            if not p.adaptive and self.t == target:
+                grid_index += 1
+            stored = self.series["t"][-1] == self.t
+            if not stored and (self.steps % p.output_every == 0 or self.t == end):
+                self._store()
+            if progress is not None and self.steps % PROGRESS_EVERY == 0:
+                progress(self.t / p.growth_rate)
+        if self.series["t"][-1] != self.t:
+            self._store()
+        return self.result(complete=True)
+
+    def _snap(self, t_new: float) -> None:
+        """The branch has ended before t_new (within the snap tolerance): relax there."""
+        p = self.params
+        self.relaxations += 1
+        before = self.grid.full(self.theta)
+        c, q_known = self.q_evolution.split(t_new - self.t, self.q, self.theta, self.load)
+        self._set_level(t_new, 1.0 + c, q_known)
+        try:
+            theta, load, its = relax(self.equilibrium, self.theta, self.load, p.relaxation_drag,
+                                     p.newton_tolerance, p.max_relaxation_steps)
+        except RelaxationError as error:
+            raise BeamSolverError(
+                f"snap relaxation at t = {t_new / p.growth_rate:.6g} failed: {error}; "
+                f"the result holds the last good state", self.result(complete=False)) from error
+        self.newton_iterations += its
+        moved = np.max(np.abs(theta - self.theta)) > p.jump_threshold
+        if moved:
+            self._store()
+        self._accept(t_new, theta, load, c, q_known, snapped=True)
+        if moved:
+            after = self.grid.full(self.theta)
+            self.snaps["t"].append(self.t)
+            self.snaps["jump"].append(after[-1] - before[-1])
+            self.snaps["before"].append(before)
+            self.snaps["after"].append(after)
+            self._store()
+
+
+def solve_beam(params: BeamParameters, progress: Callable[[float], None] | None = None) -> BeamResult:
+    """Run the growing viscoelastic beam from the small-angle seed to params.end_time.
+
+    progress(t) is called every few hundred steps with the physical time.
+    Raises BeamSolverError (carrying the last good state) when a snap relaxation
+    does not converge.
+    """
+    return _Run(params).run(progress)
