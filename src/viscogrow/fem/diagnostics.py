@@ -89,23 +89,26 @@ class Diagnostics:
                 values[f"{key}_{name}"] = total[offset + k] / lengths[name]
         return values
 
-    def probes(self, pressure, stresses) -> dict[str, float]:
-        """Excess stresses (per mode if several, and total), p and sigma = S - p I at the probes.
+    def probes(self, pressure: fem.Function, stresses: list[fem.Function]) -> dict[str, float]:
+        """Excess stresses (total, and per mode if several), p and S - p I at the probes.
 
-        The solvent stress is left out of the probe sigma (it needs grad v)."""
-        values = {}
+        The stresses hold the stored components (xx, xy, yy). The solvent
+        stress is left out of the probe sigma (it needs grad v)."""
+        if not len(self.probe_points):
+            return {}
         comm = self.mesh.comm
         mine = self.probe_owner == comm.rank
-        points, cells = self.probe_points[mine], self.probe_cells[mine]
         local = np.zeros((len(self.probe_points), 1 + 3 * len(stresses)))
-        if len(points):
-            local[mine, 0] = pressure.eval(points, cells).reshape(len(points))
+        if np.any(mine):
+            points, cells = self.probe_points[mine], self.probe_cells[mine]
+            local[mine, 0] = pressure.eval(points, cells).reshape(-1)
             for k, S in enumerate(stresses):
-                local[mine, 1 + 3 * k:4 + 3 * k] = S.eval(points, cells).reshape(len(points), 3)
+                local[mine, 1 + 3 * k:4 + 3 * k] = S.eval(points, cells).reshape(-1, 3)
         data = comm.allreduce(local, op=MPI.SUM)
-        for index in range(len(self.probe_points)):
-            p = data[index, 0]
-            tensors = [data[index, [1 + 3 * k, 2 + 3 * k, 2 + 3 * k, 3 + 3 * k]].reshape(2, 2)
+        values = {}
+        for index, row in enumerate(data):
+            p = row[0]
+            tensors = [row[[1 + 3 * k + c for c in (0, 1, 1, 2)]].reshape(2, 2)
                        for k in range(len(stresses))]
             total = sum(tensors)
             values[f"probe{index}_p"] = p

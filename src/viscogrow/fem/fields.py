@@ -31,7 +31,7 @@ class FieldWriter:
 
         self.stress_expressions = None
 
-    def write(self, t: float, velocity, pressure, stresses) -> None:
+    def write(self, t: float, velocity, pressure, *stresses) -> None:
         """Write the collapsed v, p and mode stresses (stored components) at time t."""
         if self.stress_expressions is None:  # compiled once; the Functions are reused
             self.sources = [fem.Function(stress.function_space) for stress in stresses]

@@ -3,7 +3,9 @@
 Each step t_n -> t_{n+1} solves the fully implicit system of ``forms.py`` for
 (v, p, S_i)^{n+1} with one SNES Newton solve, starting from the previous
 state. The flow is quasi-static (no inertia), so only the stresses carry
-history; the first BDF2 step is implicit Euler, which keeps second order.
+history. BDF2 needs two past levels: its first step is implicit Euler made
+second order by Richardson extrapolation, w^1 = 2 w_{two steps dt/2} - w_{one step dt}
+(three solves), which keeps the time grid t_n = n dt and the BDF2 error constant.
 
 Adaptive steps control the local error of the stresses with the estimate
 
@@ -129,6 +131,30 @@ def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = No
               if problem.xdmf_path else None)
     pending_xdmf = sorted(problem.xdmf_times or [])
 
+    def advance(t_new: float, dt: float, previous_dt: float | None) -> tuple[int, int]:
+        """Solve for w at t_new from w_old (and w_older if previous_dt is given)."""
+        time.set(t_new, dt, previous_dt)
+        dirichlet.update()
+        iterations = solver.solve()
+        if not dirichlet.fixes_pressure:
+            mean = mesh.comm.allreduce(fem.assemble_scalar(pressure_integral), op=MPI.SUM) / area
+            w.x.array[fields.dofs[PRESSURE]] -= mean
+        return iterations
+
+    def richardson_euler(t_new: float, dt: float) -> tuple[int, int]:
+        """Second-order start: w = 2 w_{dt/2, dt/2} - w_dt from implicit Euler steps."""
+        start = w_old.x.array.copy()
+        first = advance(t_new - dt / 2, dt / 2, None)
+        w_old.x.array[:] = w.x.array
+        second = advance(t_new, dt / 2, None)
+        two_halves = w.x.array.copy()
+        w_old.x.array[:] = start
+        w.x.array[:] = two_halves
+        third = advance(t_new, dt, None)
+        w.x.array[:] = 2 * two_halves - w.x.array
+        w.x.scatter_forward()
+        return tuple(a + b + c for a, b, c in zip(first, second, third))
+
     times, records = [], []
     t, dt, previous_dt, step = 0.0, problem.dt, None, 0
     end = problem.end_time
@@ -136,13 +162,12 @@ def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = No
         dt = min(dt, end - t)
         if end - t - dt < 1e-9 * dt:
             dt = end - t
-        bdf2 = problem.scheme == "bdf2" and previous_dt is not None
-        time.set(t + dt, dt, previous_dt if bdf2 else None)
-        dirichlet.update()
-        newton_iterations, ksp_iterations = solver.solve()
-        if not dirichlet.fixes_pressure:
-            mean = mesh.comm.allreduce(fem.assemble_scalar(pressure_integral), op=MPI.SUM) / area
-            w.x.array[fields.dofs[PRESSURE]] -= mean
+        if problem.scheme == "euler":
+            newton_iterations, ksp_iterations = advance(t + dt, dt, None)
+        elif previous_dt is None:
+            newton_iterations, ksp_iterations = richardson_euler(t + dt, dt)
+        else:
+            newton_iterations, ksp_iterations = advance(t + dt, dt, previous_dt)
 
         next_dt = dt
         if problem.adaptive and previous_dt is not None:
@@ -162,9 +187,10 @@ def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = No
         w_old.x.array[:] = w.x.array
         previous_dt, dt = dt, next_dt
 
-        velocity, pressure, *stresses = fields.extract(w)
         values = diagnostics.integrals()
-        values.update(diagnostics.probes(pressure, stresses))
+        if problem.probes:
+            _, pressure, *stresses = fields.extract(w)
+            values.update(diagnostics.probes(pressure, stresses))
         values.update(newton_iterations=newton_iterations, ksp_iterations=ksp_iterations,
                       dt=previous_dt)
         times.append(t)
@@ -178,7 +204,7 @@ def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = No
                 pending_xdmf.pop(0)
                 due = True
             if due:
-                writer.write(t, velocity, pressure, stresses)
+                writer.write(t, *fields.extract(w))
         if progress is not None:
             progress(t)
         if on_step is not None:
