@@ -1,0 +1,142 @@
+"""The frictionless channel (paper main text, fig:channel) solved on a Gmsh mesh.
+
+Walls at x = +-W (v_x = 0, no friction), symmetry at y = 0, traction-free
+outlet at y = H. The exact flow v = (0, g y) lies in P2 and the exact stress is
+uniform, so the spatial discretisation (Taylor-Hood + DG1 stresses) is exact
+and what remains is the time-stepping error: the tests measure it.
+"""
+from __future__ import annotations
+
+import math
+
+import h5py
+import numpy as np
+import pytest
+
+from viscogrow.expressions import Expression
+from viscogrow.fem import BoundaryCondition, FEMProblem, solve_fem
+from viscogrow.geometry import channel_mesh
+from viscogrow.material import Material, MaxwellMode
+from viscogrow.reduced.channel import integrate_channel
+from viscogrow.reference import (channel_growth_exponent, channel_sigma_xx,
+                                 channel_stationary_sigma_xx)
+
+TAU, MU = 1.0, 1.0
+CHANNEL_BCS = {"wall_left": BoundaryCondition("frictionless"),
+               "wall_right": BoundaryCondition("frictionless"),
+               "bottom": BoundaryCondition("symmetry"),
+               "top": BoundaryCondition("traction_free")}
+
+
+@pytest.fixture(scope="module")
+def channel():
+    """A coarse unstructured mesh (about 14 triangles): exactness needs no resolution."""
+    return channel_mesh(half_width=1.0, length=2.0, mesh_size=1.0)
+
+
+def solve_channel(channel, growth_rate, end_time, dt, scheme="bdf2", material=None, **extra):
+    mesh, facet_tags, names = channel
+    material = material or Material((MaxwellMode.from_parameters(mu=MU, tau=TAU),))
+    problem = FEMProblem(mesh, facet_tags, names, material, Expression.parse(growth_rate),
+                         CHANNEL_BCS, end_time=end_time, dt=dt, scheme=scheme, **extra)
+    return solve_fem(problem)
+
+
+def wall_stress(result):
+    """sigma_xx on the walls: the mean normal traction of the right wall."""
+    return result.diagnostics["sigma_nn_wall_right"]
+
+
+@pytest.mark.parametrize("gtau", [0.1, 0.5, 0.9, 1.0, 2.0])
+def test_closed_form_sigma_xx(channel, gtau):
+    """sigma_xx(t) on 0 < t <= tau within 1e-6 of max |sigma_xx| at every step.
+
+    BDF2 at dt = 1e-3 tau: the global error is C dt^2 with C below 1 for these
+    rates (measured 0.2e-6 to 0.6e-6, largest at g tau = 2, whose fastest
+    rate is (1 + g tau)/tau); 1e-6 is the issue's criterion."""
+    result = solve_channel(channel, gtau / TAU, end_time=TAU, dt=1e-3 * TAU)
+    material = Material((MaxwellMode.from_parameters(mu=MU, tau=TAU),))
+    exact = channel_sigma_xx(result.t, gtau / TAU, material)
+    error = np.max(np.abs(wall_stress(result) - exact)) / np.max(np.abs(exact))
+    assert error <= 1e-6
+    # the discrete flow is the exact v = (0, g y) to solver precision
+    velocity = result.velocity
+    y = velocity.function_space.tabulate_dof_coordinates()[:, 1]
+    values = velocity.x.array.reshape(-1, 2)
+    assert np.max(np.abs(values[:, 0])) < 1e-10
+    assert np.max(np.abs(values[:, 1] - gtau / TAU * y)) < 1e-10
+
+
+@pytest.mark.parametrize("scheme, order", [("euler", 1), ("bdf2", 2)])
+def test_temporal_order(channel, scheme, order):
+    """Errors at t = tau for dt = tau/25, /50, /100 at g tau = 0.5 decay as dt^order.
+
+    The observed orders differ from the asymptotic ones by O(dt) (relative
+    corrections of a few percent at these dt); 0.1 allows that."""
+    errors = []
+    material = Material((MaxwellMode.from_parameters(mu=MU, tau=TAU),))
+    exact = channel_sigma_xx(TAU, 0.5 / TAU, material)
+    for dt in (0.04, 0.02, 0.01):
+        result = solve_channel(channel, 0.5 / TAU, end_time=TAU, dt=dt * TAU, scheme=scheme)
+        errors.append(abs(wall_stress(result)[-1] - exact))
+    observed = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(np.abs(observed - order) < 0.1), observed
+
+
+def test_transition_bounded_below_exponential_above(channel):
+    """g tau = 0.5: sigma_xx settles at the stationary -mu g tau [1/(1+g tau) + 1/(1-g tau)];
+    g tau = 2: |sigma_xx| grows like e^{(g - 1/tau) t}.
+
+    Bounded case at t = 20 tau: the slowest transient is e^{-(1 - g tau) t/tau} = e^{-10},
+    i.e. 4.5e-5 of mu g tau/(1 - g tau) = 3/4 of the stationary value; tolerance 1e-4.
+    Growing case: the log-slope on 9 <= t/tau <= 10 differs from g - 1/tau = 1/tau by
+    (4/3) e^{-9} = 1.6e-4 (the non-growing terms) plus the BDF2 phase error
+    (g - 1/tau)^3 dt^2 / 3 ~ 1e-4 at dt = 0.02 tau; tolerance 5e-4."""
+    material = Material((MaxwellMode.from_parameters(mu=MU, tau=TAU),))
+    bounded = solve_channel(channel, 0.5 / TAU, end_time=20 * TAU, dt=0.05 * TAU)
+    stationary = channel_stationary_sigma_xx(0.5 / TAU, material)
+    assert abs(wall_stress(bounded)[-1] / stationary - 1) < 1e-4
+
+    growing = solve_channel(channel, 2.0 / TAU, end_time=10 * TAU, dt=0.02 * TAU)
+    t, sigma = growing.t, np.abs(wall_stress(growing))
+    late = t >= 9 * TAU - 1e-9
+    rate = np.polyfit(t[late], np.log(sigma[late]), 1)[0]
+    expected = channel_growth_exponent(2.0 / TAU, material.single_mode)
+    assert abs(rate - expected) * TAU < 5e-4
+
+
+def test_agrees_with_reduced_model(channel):
+    """A time-dependent g(t) (no closed form): FEM and the foundation's reduced ODE model.
+
+    The reduced model integrates the two stress ODEs with Radau at rtol 1e-10;
+    the FEM error is BDF2's, about 1e-6 of max |sigma_xx| at dt = 2e-3 tau
+    (cf. test_closed_form_sigma_xx); tolerance 1e-5."""
+    growth = "0.6*(1 + 0.5*sin(3*t))"
+    material = Material((MaxwellMode.from_parameters(mu=MU, tau=TAU),))
+    result = solve_channel(channel, growth, end_time=2 * TAU, dt=2e-3 * TAU)
+    reduced = integrate_channel(material, Expression.parse(growth), end_time=2 * TAU,
+                                dt=2e-3 * TAU)
+    assert np.allclose(reduced["t"][1:], result.t, rtol=0, atol=1e-12)
+    error = np.abs(wall_stress(result) - reduced["sigma_xx"][1:])
+    assert np.max(error) / np.max(np.abs(reduced["sigma_xx"])) < 1e-5
+
+
+def test_probe_and_xdmf_fields(channel, tmp_path):
+    """Probe values equal the wall traction (uniform stress), and the XDMF/HDF5 file holds
+    v, p and S at the requested times with v = (0, g y) at the mesh nodes."""
+    g, path = 0.5 / TAU, tmp_path / "channel.xdmf"
+    result = solve_channel(channel, g, end_time=0.2 * TAU, dt=0.05 * TAU,
+                           probes=[(0.3, 1.1)], xdmf_path=str(path), xdmf_times=[0.1, 0.2])
+    assert np.allclose(result.diagnostics["probe0_sigma_xx"], wall_stress(result),
+                       rtol=1e-10, atol=0)
+    with h5py.File(path.with_suffix(".h5"), "r") as data:
+        assert set(data["Function"]) >= {"velocity", "pressure", "excess_stress"}
+        assert len(data["Function/velocity"]) == 2
+        nodes = data["Mesh/mesh/geometry"][:]
+        last = max(data["Function/velocity"], key=lambda key: float(key.replace("_", ".")))
+        velocity = data["Function/velocity"][last][:]
+    assert np.allclose(velocity[:, 0], 0.0, atol=1e-10)
+    assert np.allclose(velocity[:, 1], g * nodes[:, 1], atol=1e-10)
+    text = path.read_text()
+    assert 'Name="excess_stress"' in text and 'Name="pressure"' in text
+    assert text.count("<Time Value") == 3 * 2  # three fields at two times
