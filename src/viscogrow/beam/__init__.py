@@ -2,5 +2,6 @@
 from .parameters import BeamParameters
 from .result import BeamResult
 from .solver import BeamSolverError, solve_beam
+from .sweep import solve_beam_sweep
 
-__all__ = ["BeamParameters", "BeamResult", "BeamSolverError", "solve_beam"]
+__all__ = ["BeamParameters", "BeamResult", "BeamSolverError", "solve_beam", "solve_beam_sweep"]

@@ -71,7 +71,9 @@ class BeamParameters:
         "lagrange" (the end-to-end distance exactly L0, F~ a multiplier).
     spring_constant: k > 0. The default 1e6 I/L0^3 keeps the end-to-end distance
         within |F~|/k ~ 1e-5 L0 of L0 for loads of order the Euler load, below
-        the O(h^2) discretisation error at N = 80.
+        the O(h^2) discretisation error at N = 80; the results differ from the
+        exact constraint by O(1/k). k must exceed ~pi^2 I/(L0^3 g t0) by far, or
+        the spring absorbs the growth and the beam is still straight at t0.
     seed_time: t0 > 0; the run starts from the small-angle solution
         theta = A(t0) cos(pi (L0 - s)/L0), A = 2 sqrt(1 - e^{-g t0}) (SI
         ``sa-amplitude``) and its load, so Newton cannot fall onto theta = 0.

@@ -36,6 +36,7 @@ from .relaxation import RelaxationError, relax
 from .result import BeamResult
 
 PROGRESS_EVERY = 250  # accepted steps between progress callbacks
+STARTUP_TIME = 0.5  # internal time (units 1/g) over which the first steps are graded
 
 
 class BeamSolverError(RuntimeError):
@@ -45,9 +46,29 @@ class BeamSolverError(RuntimeError):
     (``complete`` is False), ready to be written.
     """
 
-    def __init__(self, message: str, last_good_state: BeamResult):
+    def __init__(self, message: str, last_good_state: BeamResult | None):
         super().__init__(message)
         self.last_good_state = last_good_state
+
+    def __reduce__(self):  # picklable across the processes of a sweep
+        return type(self), (str(self), self.last_good_state)
+
+
+def time_grid(start: float, end: float, dt: float) -> np.ndarray:
+    """Step dt, graded as h(t) = dt min(1, sqrt(t / STARTUP_TIME)) near the start.
+
+    Near t = 0, theta ~ A(t) ~ 2 sqrt(t), so f of eq. q-evol has f'' ~ t^{-3/2}
+    and a uniform step leaves a start-up error O(dt^{3/2}) that caps the order
+    of the trapezoidal rule. With the graded step the summed local errors
+    int h^2 t^{-3/2} dt are O(dt^2) for every scheme, for STARTUP_TIME/dt extra
+    steps (10 % at dt = 1e-3, T = 5/g).
+    """
+    times = [start]
+    while times[-1] < end:
+        times.append(min(times[-1] + dt * min(1.0, math.sqrt(times[-1] / STARTUP_TIME)), end))
+    if end - times[-2] < 1e-9 * dt:  # no sliver of a last step
+        times.pop(-2)
+    return np.array(times)
 
 
 class _Run:
@@ -92,13 +113,14 @@ class _Run:
         shape = -np.cos(np.pi * self.grid.s[self.grid.unknown_nodes])
         theta = seed.amplitude(t0) * shape
         load = math.exp((1.0 + self.beta) * t0) * seed.physical_load(t0, self.inverse_tau)
-        bending = math.exp((self.beta - 1.0) * t0)
-        q = load * np.sin(theta) - bending * (self.grid.laplacian @ theta)
+        # q = F~ theta - b theta'' of the linear theory, theta'' = -pi^2 theta (0 when elastic)
+        q = (load + np.pi ** 2 * math.exp((self.beta - 1.0) * t0)) * theta
         self._set_level(t0, 1.0, q)
         converged, theta, load, its = self.equilibrium.solve(theta, load)
         if not converged:
-            raise BeamSolverError(f"seed_time: Newton found no buckled state at t0 = "
-                                  f"{self.params.seed_time}; try a larger seed_time", None)
+            # a spring softer than ~pi^2 I / (L0^3 g t0) lets the beam stay straight at t0
+            raise BeamSolverError(f"seed_time: no buckled state at t0 = {self.params.seed_time}; "
+                                  f"raise seed_time or spring_constant", None)
         self.newton_iterations += its
         self.t, self.theta, self.load = t0, theta, load
         self.q = q
@@ -177,15 +199,15 @@ class _Run:
     # -- the time loop --------------------------------------------------------
     def run(self, progress: Callable[[float], None] | None) -> BeamResult:
         p = self.params
-        end, dt = self.end_time, self.dt
-        start = self.t
+        end, dt, start = self.end_time, self.dt, self.t
+        times = time_grid(start, end, dt)
         grid_index = 1
-        trial = dt
+        trial = min(dt, start)
         while self.t < end:
             if p.adaptive:
                 t_new = min(self.t + trial, end)
             else:
-                target = min(start + grid_index * dt, end)
+                target = times[grid_index]
                 t_new = target if self.t + trial > target - 1e-9 * dt else self.t + trial
             step = t_new - self.t
             ok, theta, load, c, q_known = self._attempt(t_new)
@@ -230,6 +252,8 @@ class _Run:
             theta, load, its = relax(self.equilibrium, self.theta, self.load, p.relaxation_drag,
                                      p.newton_tolerance, p.max_relaxation_steps)
         except RelaxationError as error:
+            if self.series["t"][-1] != self.t:
+                self._store()
             raise BeamSolverError(
                 f"snap relaxation at t = {t_new / p.growth_rate:.6g} failed: {error}; "
                 f"the result holds the last good state", self.result(complete=False)) from error
