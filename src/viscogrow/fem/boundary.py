@@ -5,11 +5,16 @@ step. ``frictionless``, ``symmetry`` and ``navier_slip``: v.n = 0 as a
 Dirichlet condition on the normal velocity component, which needs the
 boundary to be a straight line normal to a coordinate axis; their traction
 parts are natural (``forms.py``). ``traction_free`` has no strong part.
+
+Without a ``traction_free`` boundary the pressure is fixed only up to a
+constant; then one pressure dof (the first one owned by rank 0) is pinned to
+zero, which keeps the Jacobian regular for LU and for the field split alike.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
 import ufl
 from dolfinx import fem
 from mpi4py import MPI
@@ -17,7 +22,7 @@ from petsc4py import PETSc
 
 from viscogrow import compat
 from viscogrow.fem.problem import FEMProblem
-from viscogrow.fem.spaces import VELOCITY
+from viscogrow.fem.spaces import PRESSURE, VELOCITY
 
 NORMAL_VELOCITY_KINDS = ("frictionless", "symmetry", "navier_slip")
 
@@ -81,5 +86,15 @@ def dirichlet_conditions(problem: FEMProblem, W, t: fem.Constant) -> DirichletCo
                 expression = compat.expression(condition.velocity(x, t), velocity_space)
                 conditions.prescribed.append((value, expression))
             conditions.bcs.append(fem.dirichletbc(value, dofs, W.sub(VELOCITY)))
+    if not conditions.fixes_pressure:
+        conditions.bcs.append(_pressure_pin(W))
     conditions.update()
     return conditions
+
+
+def _pressure_pin(W):
+    _, dofs = W.sub(PRESSURE).collapse()
+    owned = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
+    dofs = np.asarray(dofs, dtype=np.int32)
+    pinned = dofs[dofs < owned][:1] if W.mesh.comm.rank == 0 else dofs[:0]
+    return fem.dirichletbc(PETSc.ScalarType(0), pinned, W.sub(PRESSURE))

@@ -1,7 +1,6 @@
 """One PETSc SNES Newton solve per time step, and the linear solvers inside it.
 
-``mumps``: each Newton step is a MUMPS LU solve of the monolithic Jacobian
-(with null-pivot detection when the pressure is only fixed up to a constant).
+``mumps``: each Newton step is a MUMPS LU solve of the monolithic Jacobian.
 
 ``fieldsplit`` (Newton-Krylov for large meshes): FGMRES on the Jacobian
 preconditioned by a multiplicative field split into the flow block (v, p) and
@@ -28,7 +27,6 @@ from viscogrow.fem.spaces import PRESSURE, VELOCITY
 _prefixes = itertools.count()
 
 MUMPS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
-MUMPS_NULL_PIVOTS = {"mat_mumps_icntl_24": 1, "mat_mumps_icntl_25": 0}
 FIELDSPLIT = {
     "ksp_type": "fgmres", "ksp_rtol": 1e-10, "ksp_atol": 1e-14, "ksp_max_it": 500,
     "ksp_gmres_restart": 200,
@@ -62,7 +60,7 @@ class NewtonSolver:
 
     def __init__(self, residual: fem.Form, jacobian: fem.Form, w: fem.Function, bcs: list,
                  linear_solver: str, petsc_options: dict, rtol: float, atol: float,
-                 max_iterations: int, number_of_modes: int, pressure_nullspace: bool):
+                 stol: float, max_iterations: int, number_of_modes: int):
         self.residual, self.jacobian, self.w, self.bcs = residual, jacobian, w, bcs
         comm = w.function_space.mesh.comm
         self.b = fem_petsc.create_vector(residual)
@@ -70,21 +68,9 @@ class NewtonSolver:
         self.x = compat.petsc_vector(w)
         W = w.function_space
 
-        if pressure_nullspace:
-            constant_pressure = self.x.duplicate()
-            constant_pressure.set(0.0)
-            pressure_dofs = _owned_global_dofs(W, PRESSURE)
-            constant_pressure.setValues(pressure_dofs.astype(PETSc.IntType),
-                                        np.ones(len(pressure_dofs)))
-            constant_pressure.assemble()
-            constant_pressure.normalize()
-            self.A.setNullSpace(PETSc.NullSpace().create(vectors=[constant_pressure], comm=comm))
-
         options = dict(MUMPS if linear_solver == "mumps" else FIELDSPLIT)
-        if linear_solver == "mumps" and pressure_nullspace:
-            options.update(MUMPS_NULL_PIVOTS)
         options.update({"snes_type": "newtonls", "snes_linesearch_type": "basic",
-                        "snes_rtol": rtol, "snes_atol": atol, "snes_stol": 0.0,
+                        "snes_rtol": rtol, "snes_atol": atol, "snes_stol": stol,
                         "snes_max_it": max_iterations, "snes_error_if_not_converged": True})
         options.update(petsc_options)
         prefix = f"viscogrow_{next(_prefixes)}_"

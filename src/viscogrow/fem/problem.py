@@ -93,8 +93,9 @@ class FEMProblem:
     initial_velocity: Callable[[Any], Any] | None = None           # Newton's first guess
     linear_solver: str = "mumps"         # "mumps" | "fieldsplit"
     petsc_options: dict[str, Any] = field(default_factory=dict)   # passed verbatim
-    newton_rtol: float = 1e-10
-    newton_atol: float = 1e-12
+    newton_rtol: float = 1e-10          # residual reduction per step ...
+    newton_atol: float = 1e-12          # ... or absolute residual ...
+    newton_stol: float = 1e-9           # ... or Newton update / solution (round-off floor)
     max_newton_iterations: int = 25
     probes: list[tuple[float, float]] = field(default_factory=list)
     xdmf_path: str | None = None

@@ -17,7 +17,8 @@ A step with err > 1 is repeated with a smaller dt; the next dt is
 dt min(2, max(0.2, 0.9 err^(-1/2))).
 
 If no boundary prescribes the normal traction (no ``traction_free``
-boundary), p is fixed only up to a constant: it is normalised to zero mean.
+boundary), p is fixed only up to a constant: one pressure dof is pinned
+(``boundary.py``) and after each solve p is shifted to zero mean.
 """
 from __future__ import annotations
 
@@ -114,8 +115,7 @@ def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = No
     residual, jacobian = fem.form(forms.residual), fem.form(forms.jacobian)
     solver = NewtonSolver(residual, jacobian, w, dirichlet.bcs, problem.linear_solver,
                           problem.petsc_options, problem.newton_rtol, problem.newton_atol,
-                          problem.max_newton_iterations, number_of_modes,
-                          pressure_nullspace=not dirichlet.fixes_pressure)
+                          problem.newton_stol, problem.max_newton_iterations, number_of_modes)
     diagnostics = Diagnostics(problem, w, forms.cauchy_stress)
     fields = _Fields(W, number_of_modes)
     if not dirichlet.fixes_pressure:

@@ -1,0 +1,221 @@
+"""Limits of the growing-Maxwell FEM model with known answers (DESIGN.md §2, §3).
+
+- viscous (tau = 0, eta fixed), Navier-slip and no-slip pore: the exact growing
+  Stokes flow of :func:`viscogrow.reference.navier_slip_channel_flow` (derived
+  there for finite xi; independently re-derived for this test: v_y = (g y + v0) h(x),
+  h = 1 + beta (L^2 - 3x^2)/(2L), beta = xi/(L xi + 3 eta)) and Darcy's
+  k0 = L/xi + L^2/(3 eta) with and without growth;
+- tau -> 0 at fixed eta reaches the tau = 0 solution;
+- elastic (1/tau = 0) channel: sigma_xx = -2 mu sinh(g t) (growing neo-Hookean);
+- g = 0 (upper-convected Maxwell): start-up of simple shear;
+- two modes with equal tau are one mode with the summed modulus.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+
+from viscogrow.expressions import Expression
+from viscogrow.fem import BoundaryCondition, FEMProblem, solve_fem
+from viscogrow.geometry import channel_mesh
+from viscogrow.material import Material, MaxwellMode
+from viscogrow.reference import channel_sigma_xx, darcy_permeability, navier_slip_channel_flow
+
+HALF_WIDTH, LENGTH, ETA, MEAN_INFLOW = 1.0, 1.0, 1.0, 1.0
+CHANNEL_BCS = {"wall_left": BoundaryCondition("frictionless"),
+               "wall_right": BoundaryCondition("frictionless"),
+               "bottom": BoundaryCondition("symmetry"),
+               "top": BoundaryCondition("traction_free")}
+
+
+def integral(mesh, expression) -> float:
+    return mesh.comm.allreduce(fem.assemble_scalar(fem.form(expression * ufl.dx)), op=MPI.SUM)
+
+
+def l2_norm(mesh, expression) -> float:
+    return math.sqrt(integral(mesh, ufl.inner(expression, expression)))
+
+
+def solve_pore(mesh_size: float, slip: float, growth_rate: float, mode: MaxwellMode,
+               end_time: float = 1.0, dt: float = 1.0):
+    """Pore |x| < L, 0 < y < H: slip walls, the exact velocity prescribed at y = 0 and y = H."""
+    mesh, facet_tags, names = channel_mesh(HALF_WIDTH, LENGTH, mesh_size)
+
+    def exact(x):
+        return navier_slip_channel_flow(x[0], x[1], HALF_WIDTH, ETA, slip, growth_rate,
+                                        MEAN_INFLOW)
+
+    ends = BoundaryCondition("inflow", velocity=lambda x, t: ufl.as_vector(exact(x)[:2]))
+    wall = (BoundaryCondition("no_slip") if math.isinf(slip)
+            else BoundaryCondition("navier_slip", slip=slip))
+    problem = FEMProblem(mesh, facet_tags, names, Material((mode,)),
+                         Expression.parse(growth_rate),
+                         {"wall_left": wall, "wall_right": wall, "bottom": ends, "top": ends},
+                         end_time=end_time, dt=dt)
+    return mesh, solve_fem(problem), exact(ufl.SpatialCoordinate(mesh))
+
+
+def pore_errors(mesh, result, exact):
+    """Relative L2 errors of v and of p (both p's shifted to zero mean: the
+    velocity-only boundary conditions fix p up to a constant)."""
+    v_x, v_y, p = exact
+    v, p_h = result.velocity, result.pressure
+    v_exact = ufl.as_vector([v_x, v_y])
+    p_exact = p - integral(mesh, p) / (2 * HALF_WIDTH * LENGTH)
+    return (l2_norm(mesh, v - v_exact) / l2_norm(mesh, v_exact),
+            l2_norm(mesh, p_h - p_exact) / l2_norm(mesh, p_exact))
+
+
+def permeability(mesh, result) -> float:
+    """k = -<v_y>/<dp/dy>: exact at every y, hence for domain averages."""
+    return -integral(mesh, result.velocity[1]) / integral(mesh, result.pressure.dx(1))
+
+
+VISCOUS = MaxwellMode.from_parameters(tau=0.0, eta=ETA)
+
+
+@pytest.mark.parametrize("slip", [2.0, math.inf], ids=["navier_slip", "no_slip"])
+def test_viscous_limit_growing_stokes_in_a_pore(slip):
+    """tau = 0, g = 0.5: v, p converge to the exact flow at the Taylor-Hood rates.
+
+    The exact v is cubic and p quadratic, so P2/P1 is not exact: the L2 errors
+    decay like h^3 (v) and h^2 (p). On unstructured Gmsh meshes halving h does
+    not exactly halve every element, so the observed rates scatter by about
+    0.2 (measured 2.98-3.14 and 1.93-2.15); bounds 2.7 and 1.7. Magnitudes at
+    h = L/8: measured 0.6e-5 to 1.4e-5 (v) and 1.0e-3 (p); bounds 3e-5 and 2e-3."""
+    velocity_errors, pressure_errors = [], []
+    for mesh_size in (0.5, 0.25, 0.125):
+        mesh, result, exact = solve_pore(mesh_size, slip, 0.5, VISCOUS)
+        velocity_error, pressure_error = pore_errors(mesh, result, exact)
+        velocity_errors.append(velocity_error)
+        pressure_errors.append(pressure_error)
+    velocity_rates = np.log2(np.array(velocity_errors[:-1]) / velocity_errors[1:])
+    pressure_rates = np.log2(np.array(pressure_errors[:-1]) / pressure_errors[1:])
+    assert np.all(velocity_rates > 2.7), velocity_rates
+    assert np.all(pressure_rates > 1.7), pressure_rates
+    assert velocity_errors[-1] < 3e-5 and pressure_errors[-1] < 2e-3
+
+
+@pytest.mark.parametrize("growth_rate", [0.5, 0.0], ids=["growing", "non_growing"])
+@pytest.mark.parametrize("slip", [2.0, math.inf], ids=["navier_slip", "no_slip"])
+def test_darcy_permeability(growth_rate, slip):
+    """k = -<v_y>/<dp/dy> = k0 = L/xi + L^2/(3 eta), growing or not.
+
+    Discretisation error of k at h = L/4: measured below 2e-5; bound 1e-4."""
+    mesh, result, _ = solve_pore(0.25, slip, growth_rate, VISCOUS)
+    k0 = darcy_permeability(HALF_WIDTH, ETA, slip)
+    assert abs(permeability(mesh, result) / k0 - 1) < 1e-4
+
+
+def test_short_relaxation_time_approaches_the_viscous_limit():
+    """tau -> 0 with eta = mu tau fixed: the solution after 40 tau (transient e^{-40} gone)
+    differs from the tau = 0 one by O(tau): the viscoelastic corrections
+    tau (dS/dt + v.grad S - K S - S K^T) and the upwind jumps tau |v.n| [S].
+
+    Measured differences (max-norm relative to the tau = 0 field) at tau = 1e-4:
+    2.4e-5 (v) and 1.0e-3 (p); first order means a tenfold drop at tau = 1e-5
+    (measured 10.00; the ratio band [9, 11] leaves room for O(tau^2) terms, which
+    are 1e-4 of the first-order ones, and for round-off at the 1e-9 Newton floor)."""
+    _, viscous, _ = solve_pore(0.5, 2.0, 0.5, VISCOUS)
+    differences = []
+    for tau in (1e-4, 1e-5):
+        mode = MaxwellMode.from_parameters(tau=tau, eta=ETA)
+        _, viscoelastic, _ = solve_pore(0.5, 2.0, 0.5, mode, end_time=40 * tau, dt=tau)
+        differences.append([
+            np.max(np.abs(getattr(viscoelastic, field).x.array - getattr(viscous, field).x.array))
+            / np.max(np.abs(getattr(viscous, field).x.array))
+            for field in ("velocity", "pressure")])
+    ratios = np.array(differences[0]) / np.array(differences[1])
+    assert np.all(np.array(differences[0]) < 3e-3), differences
+    assert np.all((ratios > 9) & (ratios < 11)), ratios
+
+
+@pytest.fixture(scope="module")
+def channel():
+    return channel_mesh(half_width=1.0, length=2.0, mesh_size=1.0)
+
+
+def solve_channel(channel, material, growth_rate, end_time, dt):
+    mesh, facet_tags, names = channel
+    problem = FEMProblem(mesh, facet_tags, names, material, Expression.parse(growth_rate),
+                         CHANNEL_BCS, end_time=end_time, dt=dt)
+    return solve_fem(problem)
+
+
+def test_elastic_limit_neo_hookean_channel(channel):
+    """1/tau = 0: B_e = diag(e^{-g t}, e^{g t}), so sigma_xx = mu (e^{-g t} - e^{g t}) = -2 mu sinh(g t).
+
+    BDF2's leading error for the growing mode e^{g t} is a relative
+    (g dt)^2 g t / 3 = 1.3e-6 at g dt = 2e-3, g t = 1 (measured 1.7e-6 of max |sigma|);
+    tolerance 3e-6."""
+    mu, g = 2.0, 1.0
+    material = Material((MaxwellMode.from_parameters(mu=mu, tau=math.inf),))
+    result = solve_channel(channel, material, g, end_time=1.0 / g, dt=2e-3 / g)
+    exact = -2 * mu * np.sinh(g * result.t)
+    assert np.max(np.abs(result.diagnostics["sigma_nn_wall_right"] - exact)) \
+        < 3e-6 * np.max(np.abs(exact))
+
+
+def test_non_growing_ucm_shear_start_up():
+    """g = 0, simple shear v = (gamma y, 0) switched on at t = 0 in a box:
+
+        S_xy = mu gamma tau (1 - e^{-t/tau}),
+        S_xx = 2 mu (gamma tau)^2 (1 - (1 + t/tau) e^{-t/tau}),    S_yy = 0,
+
+    which exercises the upper-convected term 2 gamma S_xy and the upwind inflow
+    of the exact stress on the left boundary. BDF2 at dt = tau/100 up to
+    t = 2 tau: relative error about 2e-5; tolerance 1e-4."""
+    mu, tau, shear_rate = 1.0, 1.0, 0.7
+    mesh, facet_tags, names = channel_mesh(1.0, 1.0, 0.5)
+
+    def exact_stress(x, t, mode_index):
+        decay = ufl.exp(-t / tau)
+        xy = mu * shear_rate * tau * (1 - decay)
+        xx = 2 * mu * (shear_rate * tau) ** 2 * (1 - (1 + t / tau) * decay)
+        return ufl.as_matrix([[xx, xy], [xy, 0.0]])
+
+    boundary = BoundaryCondition("inflow", velocity=lambda x, t: ufl.as_vector([shear_rate * x[1], 0.0]),
+                                 stress=exact_stress)
+    problem = FEMProblem(mesh, facet_tags, names,
+                         Material((MaxwellMode.from_parameters(mu=mu, tau=tau),)),
+                         Expression.parse(0.0), {name: boundary for name in names},
+                         end_time=2 * tau, dt=0.01 * tau, probes=[(0.9, 0.5)])
+    result = solve_fem(problem)
+    s = result.t / tau
+    xy = mu * shear_rate * tau * (1 - np.exp(-s))
+    xx = 2 * mu * (shear_rate * tau) ** 2 * (1 - (1 + s) * np.exp(-s))
+    scale = np.max(np.abs(xx))
+    for name, expected in (("S_xx", xx), ("S_xy", xy), ("S_yy", 0 * s)):
+        for where in ("mean", "probe0"):
+            computed = result.diagnostics[f"{where}_{name}" if where == "mean"
+                                          else f"probe0_{name}"]
+            assert np.max(np.abs(computed - expected)) < 1e-4 * scale, (where, name)
+    assert np.max(np.abs(result.diagnostics["mean_p"])) < 1e-8 * scale
+
+
+def test_two_equal_modes_are_one_mode(channel):
+    """Modes (mu_1, tau), (mu_2, tau) vs one mode (mu_1 + mu_2, tau): the equations are
+    linear in S given v, so the discrete totals agree to the Newton tolerance (1e-10
+    relative); each mode carries its share mu_i/(mu_1 + mu_2) of the stress."""
+    tau, g = 1.0, 0.5
+    two = Material((MaxwellMode.from_parameters(mu=0.3, tau=tau),
+                    MaxwellMode.from_parameters(mu=0.7, tau=tau)))
+    one = Material((MaxwellMode.from_parameters(mu=1.0, tau=tau),))
+    split = solve_channel(channel, two, g, end_time=1.0, dt=0.05)
+    single = solve_channel(channel, one, g, end_time=1.0, dt=0.05)
+    total = single.diagnostics["sigma_nn_wall_right"]
+    assert np.allclose(split.diagnostics["sigma_nn_wall_right"], total, rtol=1e-9, atol=0)
+    assert np.allclose(split.diagnostics["mean_S0_yy"], 0.3 * single.diagnostics["mean_S_yy"],
+                       rtol=1e-9, atol=0)
+    # and two different relaxation times add up as the closed form says
+    mixed = Material((MaxwellMode.from_parameters(mu=0.3, tau=0.5),
+                      MaxwellMode.from_parameters(mu=0.7, tau=2.0)))
+    result = solve_channel(channel, mixed, g, end_time=1.0, dt=2e-3)
+    exact = channel_sigma_xx(result.t, g, mixed)
+    assert np.max(np.abs(result.diagnostics["sigma_nn_wall_right"] - exact)) \
+        < 1e-6 * np.max(np.abs(exact))
