@@ -5,7 +5,7 @@
 #      so that it sees Debian's DOLFINx, with viscogrow (and its test tools) installed into it.
 # Safe to run again: each step is skipped when it is already done.
 set -euo pipefail
-cd "$(dirname "$0")"
+cd "$(dirname "$(readlink -f "$0")")"
 
 debian_packages=(
   python3-dolfinx python3-petsc4py python3-mpi4py python3-gmsh python3-h5py

@@ -131,9 +131,10 @@ def run_study(study: Study, out: str | None = None, overwrite: bool = False,
 
     sweep = bool(study.swept_keys)
     results = None
+    attrs = provenance(study, size)  # on every rank: importing PETSc is collective
     if rank == 0:
         (folder / CONFIG_NAME).write_text(_config_text(study))
-        results = ResultsFile(folder / RESULTS_NAME, provenance(study, size))
+        results = ResultsFile(folder / RESULTS_NAME, attrs)
         results.write(STATUS_INCOMPLETE, sweep=sweep)
     progress = Progress(len(study.runs), rank=rank)
     failures: list[str] = []

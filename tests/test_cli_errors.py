@@ -1,0 +1,107 @@
+"""The bad-input corpus: every mistake exits 2 with one line that names the
+file, the key and what was expected; no traceback; nothing written."""
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import pytest
+
+# (case id, YAML text, extra CLI args, text the one-line message must contain)
+CORPUS = [
+    ("unknown-key", "material: {mu: 1.0, tua: 1.0}\n", [], "material.tua: unknown key; did you mean 'tau'"),
+    ("unknown-top-key", "scene: channel\ngrowht: {rate: 0.5}\n", [], "growht: unknown key; did you mean 'growth'"),
+    ("unknown-scene", "scene: chanel\n", [], "did you mean 'channel'"),
+    ("unknown-model", "scene: channel\nmodel: full\n", [], "model: scene 'channel' has models"),
+    ("negative-tau", "material: {mu: 1.0, tau: -1}\n", [], "material.tau: expected a number >= 0"),
+    ("zero-mu", "material: {mu: 0, tau: 1}\n", [], "material.mu: expected a number > 0"),
+    ("negative-mu", "material: {mu: -2, tau: 1}\n", [], "material.mu: expected a number > 0"),
+    ("nan-mu", "material: {mu: .nan, tau: 1}\n", [], "material.mu: expected a number, got NaN"),
+    ("zero-dt", "time: {end: 1.0, dt: 0}\n", [], "time.dt: expected a number > 0"),
+    ("negative-dt", "time: {end: 1.0, dt: -0.1}\n", [], "time.dt: expected a number > 0"),
+    ("nan-dt", "time: {dt: .nan}\n", [], "time.dt: expected a number, got NaN"),
+    ("inf-end", "time: {end: .inf}\n", [], "time.end: expected a finite number"),
+    ("dt-larger-than-end", "time: {end: 1.0, dt: 2.0}\n", [], "time: dt = 2 is larger than end = 1"),
+    ("string-number", "time: {end: '10'}\n", [], "time.end: expected a number, got '10'"),
+    ("bool-number", "material: {mu: true, tau: 1}\n", [], "material.mu: expected a number"),
+    ("three-of-three", "material: {mu: 1, tau: 1, eta: 1}\n", [], "expected exactly two of mu, tau, eta"),
+    ("viscous-without-eta", "material: {mu: 1, tau: 0}\n", [], "tau = 0 (viscous) needs eta"),
+    ("bad-mode", "material: {modes: [{mu: 1, tau: 1}, {mu: 1}]}\n", [], "material.modes.1: expected exactly two"),
+    ("empty-modes", "material: {modes: []}\n", [], "modes: expected at least one mode"),
+    ("bad-expression-name", "growth: {rate: 'x + foo'}\n", [], "growth.rate: unknown name 'foo'"),
+    ("bad-expression-call", "growth: {rate: '__import__(\"os\").getcwd()'}\n", [], "growth.rate: unknown function"),
+    ("bad-expression-syntax", "growth: {rate: '0.5 *'}\n", [], "growth.rate: cannot parse"),
+    ("space-dependent-channel", "growth: {rate: '0.5*x'}\n", [], "growth.rate: the reduced channel is uniform"),
+    ("malformed-yaml", "material: {mu: 1.0, tau: [1\n", [], "malformed YAML"),
+    ("top-level-list", "- scene\n- channel\n", [], "expected a mapping"),
+    ("duplicate-key", "time: {end: 1.0}\ntime: {end: 2.0}\n", [], "time: duplicate key"),
+    ("sweep-not-list", "sweep: {growth.rate: 0.5}\n", [], "sweep.growth.rate: expected a list"),
+    ("sweep-empty", "sweep: {growth.rate: []}\n", [], "sweep.growth.rate: expected a non-empty list"),
+    ("sweep-bad-value", "sweep: {growth.rate: [0.1, -x]}\n", [], "growth.rate: the reduced channel"),
+    ("sweep-unknown-key", "sweep: {growth.rat: [0.1]}\n", [], "growth.rat: unknown key; did you mean 'rate'"),
+    ("sweep-bad-combine", "sweep: {growth.rate: [0.1], combine: cross}\n", [], "sweep.combine: expected grid or zip"),
+    ("sweep-zip-lengths", "sweep: {growth.rate: [0.1, 0.2], material.tau: [1], combine: zip}\n", [], "zip needs lists of equal length"),
+    ("set-unknown-key", "scene: channel\n", ["--set", "material.tua=2"], "material.tua: unknown key"),
+    ("set-no-equals", "scene: channel\n", ["--set", "material.tau"], "--set: material.tau: expected key.path=value"),
+    ("set-bad-value", "scene: channel\n", ["--set", "time.dt=-1"], "time.dt: expected a number > 0"),
+    ("darcy-bad-slip", "scene: darcy\ndarcy: {slip: 0}\n", [], "darcy.slip: expected a number > 0"),
+    ("beam-zero-growth", "scene: beam\ngrowth: {rate: 0}\n", [], "growth.rate: the beam needs a uniform growth rate > 0"),
+    ("wrinkle-bad-drag", "scene: wrinkle\nwrinkle: {drag: -1}\n", [], "wrinkle.drag: expected a number > 0"),
+    ("unknown-option", None, ["--bogus"], "unrecognized arguments: --bogus"),
+]
+
+
+def _check_one_line_error(result, expected: str) -> None:
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert "Traceback" not in result.stderr
+    assert expected in lines[0], lines[0]
+
+
+@pytest.mark.parametrize("case, text, args, expected", CORPUS, ids=[c[0] for c in CORPUS])
+def test_bad_input_exits_2_with_one_line(cli, tmp_path, case, text, args, expected):
+    out = tmp_path / "out"
+    command = ["run"]
+    if text is not None:
+        study = tmp_path / "study.yaml"
+        study.write_text(text)
+        command.append(str(study))
+    result = cli(*command, *args, "--out", str(out), cwd=tmp_path)
+    _check_one_line_error(result, expected)
+    if text is not None:
+        assert f"{tmp_path / 'study.yaml'}" in result.stderr or "--set" in result.stderr
+    assert not out.exists(), "a rejected study must not write anything"
+
+
+def test_yaml_line_number_is_reported(cli, tmp_path):
+    study = tmp_path / "study.yaml"
+    study.write_text("scene: channel\n# comment\nmaterial:\n  mu: 1.0\n  tau: -3\n")
+    result = cli("validate", str(study))
+    _check_one_line_error(result, f"{study}:5: material.tau")
+
+
+def test_missing_file(cli, tmp_path):
+    result = cli("run", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "out"))
+    _check_one_line_error(result, "nope.yaml: no such file")
+    assert not (tmp_path / "out").exists()
+
+
+def test_unwritable_output_folder(cli, tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    result = cli("run", "channel", "--out", str(blocker / "sub"))
+    _check_one_line_error(result, "--out: cannot write to")
+    assert blocker.read_text() == "not a folder"
+
+
+def test_existing_results_are_not_overwritten(cli, tmp_path):
+    study = tmp_path / "study.yaml"
+    study.write_text("scene: channel\ntime: {end: 1.0, dt: 0.1}\n")
+    out = tmp_path / "out"
+    assert cli("run", str(study), "--out", str(out)).returncode == 0
+    digest = hashlib.sha256((out / "results.h5").read_bytes()).hexdigest()
+    result = cli("run", str(study), "--out", str(out))
+    _check_one_line_error(result, "already exists; pass --overwrite")
+    assert hashlib.sha256((out / "results.h5").read_bytes()).hexdigest() == digest
+    assert cli("run", str(study), "--out", str(out), "--overwrite").returncode == 0

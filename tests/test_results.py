@@ -1,0 +1,110 @@
+"""results.h5: layout, provenance, sweeps, crash safety, MPI equality."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from conftest import MPI_ENV, REPO
+
+CHANNEL = """scene: channel
+material: {mu: 1, tau: 1}
+growth: {rate: 0.5}
+time: {end: 40}
+"""
+
+
+def test_channel_reaches_the_stationary_stress(cli, tmp_path):
+    """The foundation issue's acceptance run: sigma_xx(40) = -4/3 to 1e-8.
+    The transient left at t = 40 is 2 e^{-20} ~ 4e-9 (closed form)."""
+    study = tmp_path / "channel.yaml"
+    study.write_text(CHANNEL)
+    result = cli("run", str(study), "--out", str(tmp_path / "out"))
+    assert result.returncode == 0, result.stderr
+    with h5py.File(tmp_path / "out" / "results.h5", "r") as h5:
+        sigma = h5["timeseries/sigma_xx"][()]
+        t = h5["timeseries/t"][()]
+        assert t[-1] == pytest.approx(40.0)
+        assert abs(sigma[-1] - (-4.0 / 3.0)) < 1e-8
+        assert h5["summary/stationary_sigma_xx"][()] == pytest.approx(-4.0 / 3.0, rel=1e-14)
+        assert np.all(h5["timeseries/sigma_yy"][()] == 0.0)
+        attrs = dict(h5.attrs)
+    for key in ("viscogrow_version", "git_revision", "dolfinx_version", "petsc_version",
+                "gmsh_version", "h5py_version", "mpi_size", "host", "start_time",
+                "end_time", "wall_time", "status", "config"):
+        assert key in attrs, key
+    assert attrs["status"] == "complete" and attrs["mpi_size"] == 1
+    resolved = (tmp_path / "out" / "config.yaml").read_text()
+    assert "rtol: 1.0e-10" in resolved and "dt: 0.01" in resolved  # defaults written out
+
+
+def test_sweep_layout_and_overrides(cli, tmp_path):
+    study = tmp_path / "sweep.yaml"
+    study.write_text(CHANNEL + "sweep: {growth.rate: {start: 0.2, stop: 0.6, num: 3}, "
+                     "material.tau: [1.0, 2.0]}\n")
+    result = cli("run", str(study), "--out", str(tmp_path / "out"), "--set", "time.end=5")
+    assert result.returncode == 0, result.stderr
+    with h5py.File(tmp_path / "out" / "results.h5", "r") as h5:
+        assert sorted(h5["runs"], key=int) == [str(k) for k in range(6)]
+        rates = h5["summary/growth.rate"][()]
+        taus = h5["summary/material.tau"][()]
+        np.testing.assert_allclose(rates, [0.2, 0.2, 0.4, 0.4, 0.6, 0.6])
+        np.testing.assert_allclose(taus, [1, 2, 1, 2, 1, 2])
+        np.testing.assert_allclose(h5["summary/weissenberg"][()], rates * taus)
+        assert h5["runs/3"].attrs["growth.rate"] == pytest.approx(0.4)
+        assert h5["runs/3/timeseries/t"][-1] == pytest.approx(5.0)  # --set applied
+        assert h5["runs/3"].attrs["status"] == "complete"
+
+
+def test_killed_sweep_leaves_a_readable_incomplete_file(tmp_path):
+    """SIGKILL mid-sweep: results.h5 opens, says incomplete, keeps finished runs."""
+    study = tmp_path / "long.yaml"
+    study.write_text(CHANNEL + "sweep: {growth.rate: {start: 0.05, stop: 0.95, num: 400}}\n")
+    out = tmp_path / "out"
+    env = {**os.environ, **MPI_ENV, "PYTHONPATH": str(REPO / "src")}
+    process = subprocess.Popen([sys.executable, "-m", "viscogrow", "run", str(study),
+                                "--out", str(out)], env=env,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    finished = 0
+    try:
+        while time.time() < deadline and finished < 3:
+            time.sleep(0.2)
+            if (out / "results.h5").exists():
+                with h5py.File(out / "results.h5", "r") as h5:
+                    finished = len(h5.get("runs", {}))
+        assert process.poll() is None, "the sweep ended before it could be killed"
+    finally:
+        process.send_signal(signal.SIGKILL)
+        process.wait()
+    with h5py.File(out / "results.h5", "r") as h5:
+        assert h5.attrs["status"] == "incomplete"
+        runs = h5["runs"]
+        assert 3 <= len(runs) < 400
+        for key in runs:
+            assert runs[key].attrs["status"] == "complete"
+            assert runs[key]["timeseries/sigma_xx"].shape == (4001,)
+    assert (out / "config.yaml").exists()
+
+
+def test_sweep_under_mpirun_matches_serial(cli, tmp_path):
+    study = tmp_path / "sweep.yaml"
+    study.write_text(CHANNEL + "time: {end: 10}\nsweep: {growth.rate: [0.3, 0.9, 1.0, 1.5, 2.0]}\n"
+                     .replace("time: {end: 40}\n", ""))
+    study.write_text(study.read_text().replace("time: {end: 40}\n", ""))
+    serial = cli("run", str(study), "--out", str(tmp_path / "serial"))
+    parallel = cli("run", str(study), "--out", str(tmp_path / "mpi"), mpi_ranks=2)
+    assert serial.returncode == 0 and parallel.returncode == 0, parallel.stderr
+    assert parallel.stdout.count("viscogrow:") == 1  # only rank 0 prints
+    with h5py.File(tmp_path / "serial" / "results.h5") as a, \
+            h5py.File(tmp_path / "mpi" / "results.h5") as b:
+        assert b.attrs["mpi_size"] == 2
+        for name in a["summary"]:
+            np.testing.assert_allclose(b["summary"][name][()], a["summary"][name][()],
+                                       rtol=1e-12, err_msg=name)
