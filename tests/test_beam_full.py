@@ -192,12 +192,15 @@ def test_spring_converges_to_the_exact_constraint():
 
 def test_half_beam_equals_whole_beam():
     """The antisymmetric half beam solves the same equations as the whole beam
-    on the antisymmetric branch: identical to solver tolerance before the first
-    snap and the same snap (the branch is stable on the whole beam)."""
+    (with its vertical end reaction) on the antisymmetric branch: identical to
+    the Newton tolerance (1e-9) through the first snap, and the vertical
+    reaction vanishes (it is odd under the symmetry)."""
     half = run(1.0, 3.6, symmetry="antisymmetric")
     whole = run(1.0, 3.6, symmetry="none")
-    assert np.max(np.abs(half.theta_profiles[:20] - whole.theta_profiles[:20])) < 1e-8
+    assert np.max(np.abs(half.theta_profiles - whole.theta_profiles)) < 1e-7
     assert np.allclose(half.snap_times, whole.snap_times, atol=1e-6)
+    assert np.max(np.abs(whole.vertical_load)) < 1e-8 * np.max(np.abs(whole.load))
+    assert np.all(half.vertical_load == 0)
     assert "half beam" in half.symmetry and "whole beam" in whole.symmetry
 
 

@@ -1,28 +1,36 @@
-"""Eq. ``q-balance`` with the end-to-end constraint: one PETSc SNES solve.
+"""Eq. ``q-balance`` with the end constraints: one PETSc SNES solve.
 
-At each time level the angle theta(s) and the rescaled load F~ = e^{g t} F
-(eq. ``Ftilde``) solve, in units L0 = 1, I(0) = 1, 1/g = 1,
+At each time level the angle theta(s) and the rescaled end reactions solve, in
+units L0 = 1, I(0) = 1, 1/g = 1,
 
-    b(t) theta'' - c F~ sin(theta) + q* = 0 ,                         (q-balance)
-    F~ / k - (1 - e^{t} int_0^1 cos(theta) ds) = 0 ,                  (constraint)
+    b(t) theta'' - c G + q* = 0 ,   G = dT/ds = F~ sin(theta) - V~ cos(theta),   (q-balance)
+    F~ / k - (1 - e^{t} int_0^1 cos(theta) ds) = 0 ,             (ends L0 apart)
+    V~ / k +      e^{t} int_0^1 sin(theta) ds  = 0 ,             (ends level)
 
-with b = (I(t)/I) e^{-t}. The time scheme of eq. ``q-evol`` enters only through
-the load factor c >= 1 and the known part q* of q at the new level (see
-``timestepping``). The second row is the SI's stiff spring
+with b = (I(t)/I) e^{-t}, F~ = e^{g t} F the rescaled horizontal load (eq.
+``Ftilde``) and V~ the rescaled vertical reaction. The time scheme of eq.
+``q-evol`` enters only through the load factor c >= 1 and the known part q* of
+q at the new level (``q_evolution``). The F~ row is the SI's stiff spring
 F~ = k (L0 - e^{g t} int cos theta ds); compliance 1/k = 0 is the exact
 constraint with F~ its Lagrange multiplier (the bordered matrix stays regular).
 
-The constraint couples every node. Instead of a dense rank-one term the load is
-an unknown and the constraint a bordering row, so the Jacobian
+On the antisymmetric half beam int sin(theta) = 0 and V~ = 0 identically: only
+F~ is an unknown, as in the SI. The whole beam needs V~ as well, or nothing
+holds its ends level: the SI's horizontal load alone lets a snap relax to a
+shape whose ends sit at different heights.
 
-    [ b L - c F~ diag(cos theta)    -c sin(theta) ]
-    [ -e^{t} w^T diag(sin theta)         1/k      ]
+The constraints couple every node. Instead of a dense rank-one term each
+reaction is an unknown and its constraint a bordering row, so the Jacobian
 
-is tridiagonal plus one row and one column: 5N nonzeros, factorised by LU in
-natural ordering (the border last, no fill).
+    [ b L - c diag(F~ cos + V~ sin)   -c sin(theta)   c cos(theta) ]
+    [ -e^{t} w^T diag(sin theta)            1/k            0        ]
+    [  e^{t} w^T diag(cos theta)             0            1/k       ]
+
+is tridiagonal plus one or two rows and columns, factorised by LU in natural
+ordering (the borders last: no fill inside the band).
 
 For the fictitious-time relaxation at a snap (SI, drag zeta) one implicit-Euler
-pseudo-step adds -(zeta/dt~) (theta - theta_anchor) to the first rows: the same
+pseudo-step adds -(zeta/dt~) (theta - theta_anchor) to the theta rows: the same
 system with a diagonal shift.
 """
 from __future__ import annotations
@@ -34,13 +42,22 @@ from petsc4py import PETSc
 from .grid import BeamGrid
 
 
+def torque_gradient(theta: np.ndarray, reactions: np.ndarray) -> np.ndarray:
+    """G = dT/ds = F~ sin(theta) - V~ cos(theta) (V~ absent on the half beam)."""
+    gradient = reactions[0] * np.sin(theta)
+    if len(reactions) > 1:
+        gradient -= reactions[1] * np.cos(theta)
+    return gradient
+
+
 class Equilibrium:
     """The bordered nonlinear system of one time level and its SNES."""
 
     def __init__(self, grid: BeamGrid, compliance: float, tolerance: float, max_iterations: int = 10):
         self.grid = grid
         self.compliance = compliance
-        m = grid.size
+        self.reactions = 1 if grid.antisymmetric else 2
+        m, r = grid.size, self.reactions
         # coefficients of the current time level, set by the time stepper
         self.bending = 1.0
         self.load_factor = 1.0
@@ -50,20 +67,20 @@ class Equilibrium:
         self.anchor = np.zeros(m)
 
         lap = grid.laplacian.tocoo()
-        rows = np.concatenate([lap.row, np.arange(m), np.full(m, m), [m]])
-        cols = np.concatenate([lap.col, np.full(m, m), np.arange(m), [m]])
+        border = np.arange(m, m + r)
+        rows = np.concatenate([lap.row, np.tile(np.arange(m), r), np.repeat(border, m), border])
+        cols = np.concatenate([lap.col, np.repeat(border, m), np.tile(np.arange(m), r), border])
         order = sp.coo_matrix((np.arange(len(rows), dtype=float), (rows, cols)),
-                              shape=(m + 1, m + 1)).tocsr()
+                              shape=(m + r, m + r)).tocsr()
         self._indptr = order.indptr.astype(PETSc.IntType)
         self._indices = order.indices.astype(PETSc.IntType)
         self._to_csr = order.data.astype(int)  # triplet index of each CSR entry
         self._lap_values = lap.data
         self._lap_diagonal = np.flatnonzero(lap.row == lap.col)
         self._diagonal_rows = lap.row[self._lap_diagonal]
-        self._nnz_lap = len(lap.data)
         self._triplets = np.empty(len(rows))
 
-        self.matrix = PETSc.Mat().createAIJ(size=(m + 1, m + 1), comm=PETSc.COMM_SELF,
+        self.matrix = PETSc.Mat().createAIJ(size=(m + r, m + r), comm=PETSc.COMM_SELF,
                                             csr=(self._indptr, self._indices,
                                                  np.zeros(len(rows))))
         self.matrix.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, True)
@@ -90,26 +107,34 @@ class Equilibrium:
         self.snes = snes
 
     def residual(self, x: np.ndarray) -> np.ndarray:
-        """Rows of eq. q-balance at the unknowns, then the constraint row."""
-        theta, load = x[:-1], x[-1]
+        """Rows of eq. q-balance at the unknowns, then the constraint rows."""
+        m = self.grid.size
+        theta, reactions = x[:m], x[m:]
         out = np.empty_like(x)
-        out[:-1] = (self.bending * (self.grid.laplacian @ theta)
-                    - self.load_factor * load * np.sin(theta) + self.q_known)
+        out[:m] = (self.bending * (self.grid.laplacian @ theta)
+                   - self.load_factor * torque_gradient(theta, reactions) + self.q_known)
         if self.shift:
-            out[:-1] -= self.shift * (theta - self.anchor)
-        out[-1] = load * self.compliance - 1.0 + self.stretch * (self.grid.weights @ np.cos(theta))
+            out[:m] -= self.shift * (theta - self.anchor)
+        out[m] = reactions[0] * self.compliance - 1.0 + self.stretch * (self.grid.weights @ np.cos(theta))
+        if self.reactions > 1:
+            out[m + 1] = reactions[1] * self.compliance + self.stretch * (self.grid.weights @ np.sin(theta))
         return out
 
     def _jacobian_csr_values(self, x: np.ndarray) -> np.ndarray:
-        theta, load = x[:-1], x[-1]
-        m, n = self.grid.size, self._nnz_lap
+        m, n = self.grid.size, len(self._lap_values)
+        theta, reactions = x[:m], x[m:]
+        sin, cos = np.sin(theta), np.cos(theta)
         v = self._triplets
         v[:n] = self.bending * self._lap_values
-        v[self._lap_diagonal] -= (self.load_factor * load * np.cos(theta[self._diagonal_rows])
-                                  + self.shift)
-        v[n:n + m] = -self.load_factor * np.sin(theta)
-        v[n + m:n + 2 * m] = -self.stretch * self.grid.weights * np.sin(theta)
-        v[-1] = self.compliance
+        diagonal = reactions[0] * cos + (reactions[1] * sin if self.reactions > 1 else 0.0)
+        v[self._lap_diagonal] -= self.load_factor * diagonal[self._diagonal_rows] + self.shift
+        v[n:n + m] = -self.load_factor * sin
+        rows = n + self.reactions * m
+        v[rows:rows + m] = -self.stretch * self.grid.weights * sin
+        if self.reactions > 1:
+            v[n + m:n + 2 * m] = self.load_factor * cos
+            v[rows + m:rows + 2 * m] = self.stretch * self.grid.weights * cos
+        v[-self.reactions:] = self.compliance
         return v[self._to_csr]
 
     def _petsc_residual(self, snes, x, r):
@@ -119,11 +144,12 @@ class Equilibrium:
         jac.setValuesCSR(self._indptr, self._indices, self._jacobian_csr_values(x.array_r))
         jac.assemble()
 
-    def solve(self, theta: np.ndarray, load: float):
-        """Newton (SNES) from (theta, load). Returns (converged, theta, load, iterations)."""
-        self._x.array[:-1] = theta
-        self._x.array[-1] = load
+    def solve(self, theta: np.ndarray, reactions: np.ndarray):
+        """Newton (SNES) from (theta, reactions). Returns (converged, theta, reactions, iterations)."""
+        m = self.grid.size
+        self._x.array[:m] = theta
+        self._x.array[m:] = reactions
         self.snes.solve(None, self._x)
         converged = self.snes.getConvergedReason() > 0
         x = self._x.array_r
-        return converged, x[:-1].copy(), float(x[-1]), self.snes.getIterationNumber()
+        return converged, x[:m].copy(), x[m:].copy(), self.snes.getIterationNumber()

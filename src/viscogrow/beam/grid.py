@@ -13,8 +13,9 @@ so the discrete equations are again a gradient system (used by the snap
 relaxation). Integrals over s use the trapezoidal rule (O(h^2)).
 
 Antisymmetric half beam. theta(1 - s) = -theta(s) is invariant under the
-beam equations; it is the branch on which the two ends stay level, which the
-SI's purely horizontal load presupposes. The unknowns are then the nodes with
+beam equations; on it the two ends stay level with the SI's purely horizontal
+load (the whole beam needs a vertical reaction, see ``equilibrium``). The
+unknowns are then the nodes with
 s >= 1/2; the left neighbour of the first one is the mirror image -theta of a
 node of the half, and each unknown carries the quadrature weight of itself
 and its mirror.

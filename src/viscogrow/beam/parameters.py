@@ -79,8 +79,13 @@ class BeamParameters:
         ``sa-amplitude``) and its load, so Newton cannot fall onto theta = 0.
     output_every: store every n-th accepted step (first and last always).
     symmetry: "antisymmetric" solves the half beam s in [L0/2, L0] with
-        theta(L0 - s) = -theta(s), which makes the two ends level (the SI's load
-        is horizontal only); "none" solves the whole beam as printed in the SI.
+        theta(L0 - s) = -theta(s), on which the ends stay level by symmetry and
+        the SI's horizontal load is the only reaction; "none" solves the whole
+        beam with a vertical end reaction V as well, which keeps the ends level
+        (pinned) when the shape is not antisymmetric. The antisymmetric branch
+        is stable on the whole beam (an asymmetric perturbation of 1e-4 decays
+        through five snaps at g tau = 1), so both give the same result and the
+        half costs half.
     relaxation_drag: zeta of the fictitious-time relaxation at a snap, in units
         I/L0^2 times the time unit 1/g; it sets only the pace of the relaxation.
     snap_time_tolerance: the fold (snap) time is located to this accuracy.

@@ -4,11 +4,13 @@ q(s, t) = d/ds (T - I(t) e^{-g t} theta') (eq. ``q-def``) is the deviation of
 the torque gradient from pure elasticity. In the units of ``parameters``
 (I(0) = L0 = 1/g = 1, tau -> g tau) it evolves as
 
-    dq/dt = beta q - F~ sin(theta) / tau  =: f(q, theta, F~) ,            (q-evol)
+    dq/dt = beta q - G / tau  =: f(q, G) ,                               (q-evol)
 
-with beta = 3 g_a / g for a thickening beam, I(t) = e^{beta t} (beta = 0 is
-the SI's eq. ``q-evol``; differentiate q-def with the torque of eq.
-``torque-diff`` scaled by I(t)). In the elastic limit 1/tau = 0 and q = 0.
+with G = dT/ds the torque gradient, F~ sin(theta) in the SI (minus V~ cos(theta)
+on the whole beam, see ``equilibrium``), and beta = 3 g_a / g for a thickening
+beam, I(t) = e^{beta t} (beta = 0 is the SI's eq. ``q-evol``; differentiate
+q-def with the torque of eq. ``torque-diff`` scaled by I(t)). In the elastic
+limit 1/tau = 0 and q = 0.
 
 The theta-method with weight alpha on the new level,
 
@@ -16,12 +18,11 @@ The theta-method with weight alpha on the new level,
 
 is explicit Euler (alpha = 0, the SI's scheme, order 1), the trapezoidal rule
 (alpha = 1/2, order 2) or implicit Euler (alpha = 1, order 1). Because f is
-linear in q and in F~ sin(theta), the new level solves to
+linear in q and in G, the new level solves to
 
-    q_{n+1} = q* - c F~_{n+1} sin(theta_{n+1}) ,
+    q_{n+1} = q* - c G_{n+1} ,
     c  = alpha dt / (tau (1 - alpha beta dt)) ,
-    q* = [(1 + (1 - alpha) beta dt) q_n - (1 - alpha) dt F~_n sin(theta_n) / tau]
-         / (1 - alpha beta dt) ,
+    q* = [(1 + (1 - alpha) beta dt) q_n - (1 - alpha) dt G_n / tau] / (1 - alpha beta dt) ,
 
 so every scheme is eq. ``q-balance`` with load factor 1 + c and the known
 part q*: the same bordered Newton system (``equilibrium``).
@@ -39,20 +40,20 @@ class QEvolution:
         self.inverse_tau = inverse_tau
         self.beta = beta
 
-    def rate(self, q: np.ndarray, theta: np.ndarray, load: float) -> np.ndarray:
-        """f = beta q - F~ sin(theta) / tau."""
-        return self.beta * q - self.inverse_tau * load * np.sin(theta)
+    def rate(self, q: np.ndarray, gradient: np.ndarray) -> np.ndarray:
+        """f = beta q - G / tau."""
+        return self.beta * q - self.inverse_tau * gradient
 
-    def split(self, dt: float, q: np.ndarray, theta: np.ndarray, load: float):
-        """(c, q*) of a step dt from (q_n, theta_n, F~_n)."""
+    def split(self, dt: float, q: np.ndarray, gradient: np.ndarray):
+        """(c, q*) of a step dt from (q_n, G_n)."""
         a, b = self.alpha, self.beta
         denominator = 1.0 - a * b * dt
         c = a * dt * self.inverse_tau / denominator
         q_known = ((1.0 + (1.0 - a) * b * dt) * q
-                   - (1.0 - a) * dt * self.inverse_tau * load * np.sin(theta)) / denominator
+                   - (1.0 - a) * dt * self.inverse_tau * gradient) / denominator
         return c, q_known
 
     @staticmethod
-    def new_q(c: float, q_known: np.ndarray, theta: np.ndarray, load: float) -> np.ndarray:
-        """q_{n+1} = q* - c F~_{n+1} sin(theta_{n+1})."""
-        return q_known - c * load * np.sin(theta)
+    def new_q(c: float, q_known: np.ndarray, gradient: np.ndarray) -> np.ndarray:
+        """q_{n+1} = q* - c G_{n+1}."""
+        return q_known - c * gradient

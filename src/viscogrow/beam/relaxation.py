@@ -3,7 +3,7 @@
 Past a fold of the quasi-static branch (eq. ``resonance``) Newton has no
 nearby solution. At fixed physical time and fixed memory q the SI evolves
 
-    zeta dtheta/dt~ = b theta'' - c F~ sin(theta) + q*        (F~ from the constraint)
+    zeta dtheta/dt~ = b theta'' - c G + q*        (G = dT/ds, reactions from the constraints)
 
 until it is stationary again. The right-hand side is minus the gradient of
 V = int [b theta'^2 / 2 - q* theta] ds + (constraint energy), so this is a
@@ -29,9 +29,12 @@ class RelaxationError(RuntimeError):
     """The fictitious-time flow did not reach a stationary state."""
 
 
-def relax(equilibrium: Equilibrium, theta: np.ndarray, load: float, drag: float,
+def relax(equilibrium: Equilibrium, theta: np.ndarray, reactions: np.ndarray, drag: float,
           tolerance: float, max_steps: int):
-    """Relax (theta, load) to a stationary state. Returns (theta, load, newton_iterations)."""
+    """Relax (theta, reactions) to a stationary state.
+
+    Returns (theta, reactions, newton_iterations).
+    """
     pseudo_step = 1e-3 * drag
     iterations = 0
     residual = float("nan")
@@ -39,20 +42,20 @@ def relax(equilibrium: Equilibrium, theta: np.ndarray, load: float, drag: float,
         for _ in range(max_steps):
             equilibrium.shift = drag / pseudo_step
             equilibrium.anchor = theta
-            converged, new_theta, new_load, its = equilibrium.solve(theta, load)
+            converged, new_theta, new_reactions, its = equilibrium.solve(theta, reactions)
             iterations += its
             if not converged:
                 pseudo_step /= 4.0
                 continue
             motion = float(np.max(np.abs(new_theta - theta)))
-            theta, load = new_theta, new_load
+            theta, reactions = new_theta, new_reactions
             equilibrium.shift = 0.0
-            residual = np.linalg.norm(equilibrium.residual(np.append(theta, load)))
+            residual = np.linalg.norm(equilibrium.residual(np.concatenate([theta, reactions])))
             if residual < 1e3 * tolerance and motion < MOTION_PER_STEP:
-                converged, final_theta, final_load, its = equilibrium.solve(theta, load)
+                converged, final_theta, final_reactions, its = equilibrium.solve(theta, reactions)
                 iterations += its
                 if converged and np.max(np.abs(final_theta - theta)) < MOTION_PER_STEP:
-                    return final_theta, final_load, iterations
+                    return final_theta, final_reactions, iterations
             pseudo_step *= min(4.0, MOTION_PER_STEP / max(motion, 1e-12))
         raise RelaxationError(f"no stationary state after {max_steps} pseudo-time steps "
                               f"(last residual {residual:.3g})")

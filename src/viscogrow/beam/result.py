@@ -21,8 +21,10 @@ class BeamResult:
     t, tip_angle = theta(L0, t), energy E(t) (SI eq. ``energy-kappa``, units
     I/L0), load = the physical load F(t) = e^{-g t} F~ in the paper's sign
     convention dT/ds = F~ sin(theta): F < 0 is compression (elastic small-angle
-    limit F = -I pi^2 / L(t)^2), length_ratio L/L0 = e^{g t}, and
-    theta_profiles (n_stored, N).
+    limit F = -I pi^2 / L(t)^2), vertical_load (the end reaction that keeps
+    the ends level on the whole beam; 0 on the antisymmetric half, where it
+    vanishes identically), length_ratio L/L0 = e^{g t}, and theta_profiles
+    (n_stored, N).
 
     Snaps (every relaxation that moved theta by more than the jump threshold):
     snap_times, snap_jumps (tip-angle change), snap_profiles_before/after
@@ -39,6 +41,7 @@ class BeamResult:
     tip_angle: np.ndarray
     energy: np.ndarray
     load: np.ndarray
+    vertical_load: np.ndarray
     length_ratio: np.ndarray
     theta_profiles: np.ndarray
     snap_times: np.ndarray

@@ -28,7 +28,7 @@ import numpy as np
 
 from . import seed
 from .energy import RunningEnergy
-from .equilibrium import Equilibrium
+from .equilibrium import Equilibrium, torque_gradient
 from .grid import BeamGrid
 from .parameters import SCHEMES, BeamParameters
 from .q_evolution import QEvolution
@@ -92,7 +92,7 @@ class _Run:
         self.steps = 0
         self.rejected = 0
         self.relaxations = 0
-        self.series = {key: [] for key in ("t", "tip", "energy", "load", "theta")}
+        self.series = {key: [] for key in ("t", "tip", "energy", "load", "vertical", "theta")}
         self.snaps = {key: [] for key in ("t", "jump", "before", "after")}
         self._seed()
 
@@ -116,15 +116,17 @@ class _Run:
         # q = F~ theta - b theta'' of the linear theory, theta'' = -pi^2 theta (0 when elastic)
         q = (load + np.pi ** 2 * math.exp((self.beta - 1.0) * t0)) * theta
         self._set_level(t0, 1.0, q)
-        converged, theta, load, its = self.equilibrium.solve(theta, load)
+        reactions = np.zeros(self.equilibrium.reactions)
+        reactions[0] = load
+        converged, theta, reactions, its = self.equilibrium.solve(theta, reactions)
         if not converged:
             # a spring softer than ~pi^2 I / (L0^3 g t0) lets the beam stay straight at t0
             raise BeamSolverError(f"seed_time: no buckled state at t0 = {self.params.seed_time}; "
                                   f"raise seed_time or spring_constant", None)
         self.newton_iterations += its
-        self.t, self.theta, self.load = t0, theta, load
+        self.t, self.theta, self.reactions = t0, theta, reactions
         self.q = q
-        self.previous = None  # (step, theta, load) of the last regular step, for the predictor
+        self.previous = None  # (step, theta, reactions) of the last regular step: the predictor
         j1, j2 = seed.history_integrals(t0, self.inverse_tau)
         shape_slopes = self._slopes(shape)
         self.energy = RunningEnergy(self.grid.h, self.inverse_tau, t0, self._slopes(theta),
@@ -132,34 +134,39 @@ class _Run:
         self._store()
 
     # -- one step ------------------------------------------------------------
-    def _attempt(self, t_new: float):
-        """Try the step to t_new; returns (ok, theta, load, c, q_known)."""
-        step = t_new - self.t
-        c, q_known = self.q_evolution.split(step, self.q, self.theta, self.load)
+    def _split(self, t_new: float):
+        """(c, q*) of the step to t_new, and set eq. q-balance there."""
+        gradient = torque_gradient(self.theta, self.reactions)
+        c, q_known = self.q_evolution.split(t_new - self.t, self.q, gradient)
         self._set_level(t_new, 1.0 + c, q_known)
-        guess_theta, guess_load = self.theta, self.load
+        return c, q_known
+
+    def _attempt(self, t_new: float):
+        """Try the step to t_new; returns (ok, theta, reactions, c, q_known)."""
+        c, q_known = self._split(t_new)
+        guess_theta, guess_reactions = self.theta, self.reactions
         if self.previous is not None:
-            ratio = step / self.previous[0]
+            ratio = (t_new - self.t) / self.previous[0]
             guess_theta = self.theta + ratio * (self.theta - self.previous[1])
-            guess_load = self.load + ratio * (self.load - self.previous[2])
-        converged, theta, load, its = self.equilibrium.solve(guess_theta, guess_load)
+            guess_reactions = self.reactions + ratio * (self.reactions - self.previous[2])
+        converged, theta, reactions, its = self.equilibrium.solve(guess_theta, guess_reactions)
         self.newton_iterations += its
         ok = converged and np.max(np.abs(theta - guess_theta)) <= self.params.jump_threshold
-        return ok, theta, load, c, q_known
+        return ok, theta, reactions, c, q_known
 
-    def _accept(self, t_new, theta, load, c, q_known, snapped: bool) -> None:
-        self.previous = None if snapped else (t_new - self.t, self.theta, self.load)
+    def _accept(self, t_new, theta, reactions, c, q_known, snapped: bool) -> None:
+        self.previous = None if snapped else (t_new - self.t, self.theta, self.reactions)
         self.t = t_new
-        self.theta, self.load = theta, load
-        self.q = self.q_evolution.new_q(c, q_known, theta, load)
+        self.theta, self.reactions = theta, reactions
+        self.q = self.q_evolution.new_q(c, q_known, torque_gradient(theta, reactions))
         self.energy.advance(self.t, self._slopes(theta))
         self.steps += 1
 
-    def _local_error(self, t_new, theta, load, c, q_known) -> float:
+    def _local_error(self, t_new, theta, reactions, c, q_known) -> float:
         """|q_{n+1} - q_{n+1}^{Euler}|_inf / (tolerance (1 + |q_{n+1}|_inf))."""
         step = t_new - self.t
-        q_new = self.q_evolution.new_q(c, q_known, theta, load)
-        euler = self.q + step * self.q_evolution.rate(self.q, self.theta, self.load)
+        q_new = self.q_evolution.new_q(c, q_known, torque_gradient(theta, reactions))
+        euler = self.q + step * self.q_evolution.rate(self.q, torque_gradient(self.theta, self.reactions))
         scale = self.params.tolerance * (1.0 + float(np.max(np.abs(q_new))))
         return float(np.max(np.abs(q_new - euler))) / scale
 
@@ -169,7 +176,8 @@ class _Run:
         self.series["t"].append(self.t)
         self.series["tip"].append(full[-1])
         self.series["energy"].append(self.energy.value() * math.exp(self.beta * self.t))
-        self.series["load"].append(math.exp(-self.t) * self.load)
+        self.series["load"].append(math.exp(-self.t) * self.reactions[0])
+        self.series["vertical"].append(math.exp(-self.t) * self.reactions[-1] if len(self.reactions) > 1 else 0.0)
         self.series["theta"].append(full)
 
     def result(self, complete: bool) -> BeamResult:
@@ -180,12 +188,13 @@ class _Run:
         return BeamResult(
             parameters=p,
             symmetry=("antisymmetric: half beam s >= L0/2 solved, theta(L0 - s) = -theta(s)"
-                      if self.grid.antisymmetric else "none: whole beam solved"),
+                      if self.grid.antisymmetric else "none: whole beam solved, with a vertical end reaction"),
             s=length * self.grid.s,
             t=t / g,
             tip_angle=np.array(self.series["tip"]),
             energy=np.array(self.series["energy"]) * modulus / length,
             load=np.array(self.series["load"]) * modulus / length ** 2,
+            vertical_load=np.array(self.series["vertical"]) * modulus / length ** 2,
             length_ratio=np.exp(t),
             theta_profiles=np.array(self.series["theta"]).reshape(-1, n),
             snap_times=np.array(self.snaps["t"]) / g,
@@ -210,18 +219,18 @@ class _Run:
                 target = times[grid_index]
                 t_new = target if self.t + trial > target - 1e-9 * dt else self.t + trial
             step = t_new - self.t
-            ok, theta, load, c, q_known = self._attempt(t_new)
+            ok, theta, reactions, c, q_known = self._attempt(t_new)
             if ok and p.adaptive:
-                error = self._local_error(t_new, theta, load, c, q_known)
+                error = self._local_error(t_new, theta, reactions, c, q_known)
                 growth = 2.0 if error == 0 else min(2.0, max(0.2, 0.9 / math.sqrt(error)))
                 if error > 1.0:
                     self.rejected += 1
                     trial = step * growth
                     continue
-                self._accept(t_new, theta, load, c, q_known, snapped=False)
+                self._accept(t_new, theta, reactions, c, q_known, snapped=False)
                 trial = min(self.max_step, step * growth)
             elif ok:
-                self._accept(t_new, theta, load, c, q_known, snapped=False)
+                self._accept(t_new, theta, reactions, c, q_known, snapped=False)
                 trial = min(2.0 * step, dt)
             elif step > self.snap_tolerance:
                 self.rejected += 1
@@ -246,11 +255,11 @@ class _Run:
         p = self.params
         self.relaxations += 1
         before = self.grid.full(self.theta)
-        c, q_known = self.q_evolution.split(t_new - self.t, self.q, self.theta, self.load)
-        self._set_level(t_new, 1.0 + c, q_known)
+        c, q_known = self._split(t_new)
         try:
-            theta, load, its = relax(self.equilibrium, self.theta, self.load, p.relaxation_drag,
-                                     p.newton_tolerance, p.max_relaxation_steps)
+            theta, reactions, its = relax(self.equilibrium, self.theta, self.reactions,
+                                          p.relaxation_drag, p.newton_tolerance,
+                                          p.max_relaxation_steps)
         except RelaxationError as error:
             if self.series["t"][-1] != self.t:
                 self._store()
@@ -261,7 +270,7 @@ class _Run:
         moved = np.max(np.abs(theta - self.theta)) > p.jump_threshold
         if moved:
             self._store()
-        self._accept(t_new, theta, load, c, q_known, snapped=True)
+        self._accept(t_new, theta, reactions, c, q_known, snapped=True)
         if moved:
             after = self.grid.full(self.theta)
             self.snaps["t"].append(self.t)
