@@ -64,8 +64,8 @@ class Diagnostics:
         self.probe_cells = (compat.cells_containing(mesh, self.probe_points)
                             if len(self.probe_points) else np.zeros(0, dtype=np.int32))
         # each probe is evaluated by the lowest rank that holds it
-        holder = np.where(self.probe_cells >= 0, mesh.comm.rank, mesh.comm.size)
-        self.probe_owner = mesh.comm.allreduce(holder, op=MPI.MIN)
+        self.probe_owner = np.where(self.probe_cells >= 0, mesh.comm.rank, mesh.comm.size)
+        mesh.comm.Allreduce(MPI.IN_PLACE, self.probe_owner, op=MPI.MIN)
         if np.any(self.probe_owner == mesh.comm.size):
             missing = self.probe_points[self.probe_owner == mesh.comm.size]
             raise ValueError(f"probe points outside the mesh: {missing[:, :2].tolist()}")
