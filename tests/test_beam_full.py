@@ -136,6 +136,16 @@ def test_snap_times_converge_with_the_time_step(fig1_gtau_one, fig1_gtau_one_tra
     assert np.max(np.abs(euler - trapezoid)) < 4e-4
 
 
+def test_trapezoid_keeps_second_order_through_snaps():
+    """With the graded re-approach of each fold the trapezoidal snap times
+    converge at order 2 (without it the square-root end of the branch gives
+    1.5): successive differences at dt = 4e-3, 2e-3, 1e-3, g tau = 1."""
+    times = [run(1.0, 4.0, dt=dt, scheme="trapezoid").snap_times for dt in (4e-3, 2e-3, 1e-3)]
+    assert len(times[0]) == len(times[1]) == len(times[2]) == 2
+    observed = np.log2(np.abs(times[0] - times[1]) / np.abs(times[1] - times[2]))
+    assert np.all(np.abs(observed - 2.0) < 0.25)
+
+
 def test_adaptive_step_reproduces_the_snaps_with_fewer_steps(fig1_gtau_one_trapezoid):
     """Error-controlled trapezoidal steps: same snaps, times within 1e-3 of the
     fixed-step dt = 1e-3 trapezoidal run (whose own error is ~1e-6)."""

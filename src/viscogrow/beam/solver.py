@@ -14,6 +14,13 @@ on g tau alone. Each time step
    time (``relaxation``) to the far branch: a snap,
 4. updates the history integrals of the energy (``energy``).
 
+At a fold the branch ends like theta* + C sqrt(t* - t), so f of eq. q-evol has
+f'' ~ (t* - t)^{-3/2}: the steps that end at the fold leave an O(dt^{3/2})
+error. First-order schemes do not notice; for the trapezoidal rule the run
+rolls back to the state FOLD_APPROACH before the located fold and re-approaches
+it with steps graded as dt sqrt((t* - t) / FOLD_APPROACH) (summed error O(dt^2),
+as for ``time_grid``), about 2 FOLD_APPROACH / dt extra steps per snap.
+
 With ``adaptive`` the step is chosen so that the local error of q, estimated
 by the difference to an explicit-Euler step, q_{n+1} - (q_n + dt f_n), stays
 below tolerance (1 + |q|_inf); the step grows at most by 2 and up to
@@ -22,6 +29,8 @@ below tolerance (1 + |q|_inf); the step grows at most by 2 and up to
 from __future__ import annotations
 
 import math
+from collections import deque
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
@@ -37,6 +46,7 @@ from .result import BeamResult
 
 PROGRESS_EVERY = 250  # accepted steps between progress callbacks
 STARTUP_TIME = 0.5  # internal time (units 1/g) over which the first steps are graded
+FOLD_APPROACH = 0.05  # internal time over which the trapezoidal rule re-approaches a fold
 
 
 class BeamSolverError(RuntimeError):
@@ -71,6 +81,20 @@ def time_grid(start: float, end: float, dt: float) -> np.ndarray:
     return np.array(times)
 
 
+@dataclass(frozen=True)
+class _Checkpoint:
+    """An accepted state to roll back to (arrays are never modified in place)."""
+
+    t: float
+    theta: np.ndarray
+    reactions: np.ndarray
+    q: np.ndarray
+    previous: tuple | None
+    energy: tuple
+    stored: int
+    grid_index: int
+
+
 class _Run:
     """The state of one run and its time loop (internal units)."""
 
@@ -94,6 +118,8 @@ class _Run:
         self.relaxations = 0
         self.series = {key: [] for key in ("t", "tip", "energy", "load", "vertical", "theta")}
         self.snaps = {key: [] for key in ("t", "jump", "before", "after")}
+        self.regrade_folds = params.scheme == "trapezoid"
+        self.checkpoints: deque[_Checkpoint] = deque()
         self._seed()
 
     # -- coefficients of eq. q-balance at time t --------------------------------
@@ -205,6 +231,27 @@ class _Run:
             newton_iterations=self.newton_iterations, steps=self.steps,
             rejected_steps=self.rejected, relaxations=self.relaxations, complete=complete)
 
+    # -- rolling back to re-approach a fold ---------------------------------------
+    def _checkpoint(self, grid_index: int) -> None:
+        energy = self.energy
+        self.checkpoints.append(_Checkpoint(
+            self.t, self.theta, self.reactions, self.q, self.previous,
+            (energy.time, energy.slope, energy.j1, energy.j2), len(self.series["t"]), grid_index))
+        while len(self.checkpoints) > 1 and self.checkpoints[1].t <= self.t - FOLD_APPROACH:
+            self.checkpoints.popleft()
+
+    def _roll_back(self) -> int:
+        """Back to the oldest checkpoint (FOLD_APPROACH before now, or the last snap)."""
+        point = self.checkpoints[0]
+        self.checkpoints.clear()
+        self.t, self.theta, self.reactions, self.q = point.t, point.theta, point.reactions, point.q
+        self.previous = point.previous
+        energy = self.energy
+        energy.time, energy.slope, energy.j1, energy.j2 = point.energy
+        for values in self.series.values():
+            del values[point.stored:]
+        return point.grid_index
+
     # -- the time loop --------------------------------------------------------
     def run(self, progress: Callable[[float], None] | None) -> BeamResult:
         p = self.params
@@ -212,12 +259,17 @@ class _Run:
         times = time_grid(start, end, dt)
         grid_index = 1
         trial = min(dt, start)
+        fold = None  # located fold time while re-approaching it
         while self.t < end:
+            step_cap = trial
+            if fold is not None:
+                distance = max(abs(fold - self.t), 1e-6 * FOLD_APPROACH)
+                step_cap = min(trial, dt * math.sqrt(min(1.0, distance / FOLD_APPROACH)))
             if p.adaptive:
-                t_new = min(self.t + trial, end)
+                t_new = min(self.t + step_cap, end)
             else:
                 target = times[grid_index]
-                t_new = target if self.t + trial > target - 1e-9 * dt else self.t + trial
+                t_new = target if self.t + step_cap > target - 1e-9 * dt else self.t + step_cap
             step = t_new - self.t
             ok, theta, reactions, c, q_known = self._attempt(t_new)
             if ok and p.adaptive:
@@ -236,14 +288,23 @@ class _Run:
                 self.rejected += 1
                 trial = step / 2.0
                 continue
+            elif self.regrade_folds and fold is None:
+                fold = t_new
+                grid_index = self._roll_back()
+                trial = dt
+                continue
             else:
                 self._snap(t_new)
+                self.checkpoints.clear()
+                fold = None
                 trial = dt
             if not p.adaptive and self.t == target:
                 grid_index += 1
             stored = self.series["t"][-1] == self.t
             if not stored and (self.steps % p.output_every == 0 or self.t == end):
                 self._store()
+            if self.regrade_folds:
+                self._checkpoint(grid_index)
             if progress is not None and self.steps % PROGRESS_EVERY == 0:
                 progress(self.t / p.growth_rate)
         if self.series["t"][-1] != self.t:
