@@ -17,8 +17,9 @@ prints four tables:
 4. the N_snaps(T) curve over the 16 values at each resolution, and the
    adaptive step's curve, steps and time.
 
---quick runs the speed table on 4 values of g tau and the convergence tables
-at g tau = 1 only.
+The baseline runs on 4 of the 16 values (it takes minutes). --quick runs the
+speed table on 4 values of g tau (baseline on 2) and the convergence tables at
+g tau = 1 only.
 """
 from __future__ import annotations
 
@@ -31,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 import scipy.optimize
-from scipy.integrate import solve_ivp
+from scipy.integrate import solve_ivp, trapezoid
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
@@ -41,6 +42,7 @@ from viscogrow.beam.grid import BeamGrid  # noqa: E402
 
 SWEEP = [0.1, 0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 5, 7, 10, 15, 20, 50, 100]
 QUICK_SWEEP = [0.1, 1, 5, 100]
+BASELINE_SWEEP = {False: [0.1, 1, 5, 100], True: [1, 100]}  # the baseline takes minutes
 
 
 def params(g_tau, **options):
@@ -103,34 +105,41 @@ def dense_baseline(g_tau, nodes=80, dt=1e-3, end_time=5.0, spring=1e6, output_ev
             kernel = np.exp(-(t - times) * inverse_tau)
             bracket = slopes[-1] - memory * np.exp(t - times)[:, None] * slopes
             energy = (0.5 * inverse_tau * math.exp(-t) / memory * h
-                      * np.sum(np.trapz(kernel[:, None] * bracket ** 2, times, axis=0)))
+                      * np.sum(trapezoid(kernel[:, None] * bracket ** 2, times, axis=0)))
     return theta[-1], snaps, energy
 
 
 # -- tables -------------------------------------------------------------------------------------
 
-def speed_table(values, processes):
-    print("\n1. Speed: Fig. 1 sweep, N = 80, dt = 1e-3, T = 5/g, explicit Euler, energy included")
-    runs = [params(v) for v in values]
+def timed_sweep(runs, processes):
     start = time.perf_counter()
     results = solve_beam_sweep(runs, processes=processes)
-    ours = time.perf_counter() - start
-    start = time.perf_counter()
-    serial = solve_beam_sweep(runs, processes=1)
-    ours_serial = time.perf_counter() - start
+    return results, time.perf_counter() - start
+
+
+def speed_table(values, baseline_values, processes):
+    print("\n1. Speed: Fig. 1 sweep, N = 80, dt = 1e-3, T = 5/g, explicit Euler, energy included")
+    results, ours = timed_sweep([params(v) for v in values], processes)
+    _, ours_serial = timed_sweep([params(v) for v in values], 1)
+    _, ours_subset = timed_sweep([params(v) for v in baseline_values], processes)
     start = time.perf_counter()
     with multiprocessing.get_context("spawn").Pool(processes) as pool:
-        baseline = pool.map(dense_baseline, values, chunksize=1)
+        baseline = dict(zip(baseline_values, pool.map(dense_baseline, baseline_values, chunksize=1)))
     dense = time.perf_counter() - start
     print(f"{'g tau':>7} {'N_snaps':>8} {'dense':>6} {'tip(T) deg':>11} {'dense':>9} "
-          f"{'E(T)':>10} {'dense':>10} {'steps':>6} {'Newton':>7}")
-    for v, r, b in zip(values, results, baseline):
-        print(f"{v:7g} {r.n_snaps:8d} {b[1]:6d} {math.degrees(r.tip_angle[-1]):11.2f} "
-              f"{math.degrees(b[0]):9.2f} {r.energy[-1]:10.4g} {b[2]:10.4g} {r.steps:6d} "
-              f"{r.newton_iterations:7d}")
-    print(f"wall: solve_beam_sweep {ours:.2f} s on {processes} processes ({ours_serial:.2f} s "
-          f"serial); dense SciPy baseline {dense:.1f} s on {processes} processes; "
-          f"ratio {dense / ours:.0f}")
+          f"{'E(T)':>10} {'dense':>10} {'steps':>6} {'Newton':>7} {'relax':>5}")
+    for v, r in zip(values, results):
+        b = baseline.get(v)
+        dense_columns = (f"{b[1]:6d} {math.degrees(r.tip_angle[-1]):11.2f} {math.degrees(b[0]):9.2f} "
+                         f"{r.energy[-1]:10.4g} {b[2]:10.4g}" if b else
+                         f"{'':6} {math.degrees(r.tip_angle[-1]):11.2f} {'':9} {r.energy[-1]:10.4g} {'':10}")
+        print(f"{v:7g} {r.n_snaps:8d} {dense_columns} {r.steps:6d} {r.newton_iterations:7d} "
+              f"{r.relaxations:5d}")
+    print(f"wall, {len(values)} runs: solve_beam_sweep {ours:.2f} s on {processes} processes "
+          f"({ours_serial:.2f} s on 1)")
+    print(f"wall, the {len(baseline_values)} runs g tau = {baseline_values}: solve_beam_sweep "
+          f"{ours_subset:.2f} s, dense SciPy baseline {dense:.1f} s, both on {processes} processes; "
+          f"ratio {dense / ours_subset:.0f}")
     return results, ours
 
 
@@ -147,7 +156,7 @@ def snap_error(times, reference):
 
 
 def space_table(values, processes):
-    print("\n2. Space: trapezoid, dt = 1e-3, vs N = 320 (h^2 halves... quarters per doubling)")
+    print("\n2. Space: trapezoid, dt = 1e-3, vs N = 320")
     nodes = [40, 80, 160, 320]
     runs = [params(v, nodes=n, scheme="trapezoid") for v in values for n in nodes]
     results = iter(solve_beam_sweep(runs, processes=processes))
@@ -210,6 +219,9 @@ def snap_count_table(values, processes, fixed_results, fixed_time):
     print(f"{'g tau':>6} " + " ".join(f"{name:>13}" for name in counts))
     for i, v in enumerate(values):
         print(f"{v:6g} " + " ".join(f"{counts[name][i]:13d}" for name in counts))
+    finest = counts["N=320"]
+    agree = [name for name, curve in counts.items() if curve == finest and name != "N=320"]
+    print(f"curves equal to the N = 320 curve: {', '.join(agree) if agree else 'none'}")
     fixed_steps = sum(r.steps for r in fixed_results)
     adaptive_steps = sum(r.steps + r.rejected_steps for r in adaptive)
     same = counts["adaptive"] == counts["N=80,dt=1e-3"]
@@ -225,7 +237,7 @@ def main():
     args = parser.parse_args()
     sweep = QUICK_SWEEP if args.quick else SWEEP
     convergence = [1.0] if args.quick else [0.3, 1.0, 5.0]
-    fixed, fixed_time = speed_table(sweep, args.processes)
+    fixed, fixed_time = speed_table(sweep, BASELINE_SWEEP[args.quick], args.processes)
     space_table(convergence, args.processes)
     time_table(convergence, args.processes)
     snap_count_table(sweep, args.processes, fixed, fixed_time)

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import quad
+from scipy.integrate import quad, trapezoid
 from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
@@ -131,9 +131,9 @@ def test_snap_times_converge_with_the_time_step(fig1_gtau_one, fig1_gtau_one_tra
     trapezoidal run (error ~1e-6 at dt = 1e-3) by C dt with C = 0.05 (first
     snap) to 0.2 (fifth); the bound 4e-4 fails for a fold located only to
     within the step (1e-3)."""
-    euler, trapezoid = fig1_gtau_one.snap_times, fig1_gtau_one_trapezoid.snap_times
-    assert len(euler) == len(trapezoid)
-    assert np.max(np.abs(euler - trapezoid)) < 4e-4
+    euler, second_order = fig1_gtau_one.snap_times, fig1_gtau_one_trapezoid.snap_times
+    assert len(euler) == len(second_order)
+    assert np.max(np.abs(euler - second_order)) < 4e-4
 
 
 def test_trapezoid_keeps_second_order_through_snaps():
@@ -253,7 +253,7 @@ def test_energy_equals_the_double_history_integral():
 
         kernel = np.exp(-(t - result.t[:i + 1]) / g_tau)
         history = np.array([bracket_squared(slopes[j], result.t[j]) for j in range(i + 1)])
-        later = np.trapz(kernel[:, None] * history, result.t[:i + 1], axis=0)
+        later = trapezoid(kernel[:, None] * history, result.t[:i + 1], axis=0)
         earlier = np.array([quad(lambda tp: math.exp(-(t - tp) / g_tau) * bracket_squared(
             reference.small_angle_amplitude(tp, 1.0) * seed_slope[e], tp)[e], 0, t0)[0]
             for e in range(len(seed_slope))])

@@ -101,7 +101,8 @@ class _Run:
     def __init__(self, params: BeamParameters):
         self.params = params
         g = params.growth_rate
-        self.inverse_tau = 0.0 if math.isinf(params.relaxation_time) else 1.0 / (g * params.relaxation_time)
+        tau = params.relaxation_time
+        self.inverse_tau = 0.0 if math.isinf(tau) else 1.0 / (g * tau)
         self.beta = 3.0 * params.thickness_growth_rate / g
         self.grid = BeamGrid(params.nodes, params.symmetry == "antisymmetric")
         stiffness = params.spring_constant * params.length ** 3 / params.bending_modulus
@@ -192,7 +193,8 @@ class _Run:
         """|q_{n+1} - q_{n+1}^{Euler}|_inf / (tolerance (1 + |q_{n+1}|_inf))."""
         step = t_new - self.t
         q_new = self.q_evolution.new_q(c, q_known, torque_gradient(theta, reactions))
-        euler = self.q + step * self.q_evolution.rate(self.q, torque_gradient(self.theta, self.reactions))
+        gradient = torque_gradient(self.theta, self.reactions)
+        euler = self.q + step * self.q_evolution.rate(self.q, gradient)
         scale = self.params.tolerance * (1.0 + float(np.max(np.abs(q_new))))
         return float(np.max(np.abs(q_new - euler))) / scale
 
@@ -202,8 +204,9 @@ class _Run:
         self.series["t"].append(self.t)
         self.series["tip"].append(full[-1])
         self.series["energy"].append(self.energy.value() * math.exp(self.beta * self.t))
+        vertical = self.reactions[1] if len(self.reactions) > 1 else 0.0
         self.series["load"].append(math.exp(-self.t) * self.reactions[0])
-        self.series["vertical"].append(math.exp(-self.t) * self.reactions[-1] if len(self.reactions) > 1 else 0.0)
+        self.series["vertical"].append(math.exp(-self.t) * vertical)
         self.series["theta"].append(full)
 
     def result(self, complete: bool) -> BeamResult:
@@ -214,7 +217,8 @@ class _Run:
         return BeamResult(
             parameters=p,
             symmetry=("antisymmetric: half beam s >= L0/2 solved, theta(L0 - s) = -theta(s)"
-                      if self.grid.antisymmetric else "none: whole beam solved, with a vertical end reaction"),
+                      if self.grid.antisymmetric
+                      else "none: whole beam solved, with a vertical end reaction"),
             s=length * self.grid.s,
             t=t / g,
             tip_angle=np.array(self.series["tip"]),
@@ -329,8 +333,8 @@ class _Run:
                 f"the result holds the last good state", self.result(complete=False)) from error
         self.newton_iterations += its
         moved = np.max(np.abs(theta - self.theta)) > p.jump_threshold
-        if moved:
-            self._store()
+        if moved and self.series["t"][-1] != self.t:
+            self._store()  # the profile just before the snap
         self._accept(t_new, theta, reactions, c, q_known, snapped=True)
         if moved:
             after = self.grid.full(self.theta)
