@@ -119,11 +119,21 @@ def test_viscous_limit_coils_smoothly():
 # -- Fig. 1 ---------------------------------------------------------------------------------
 
 def test_fig1_snaps_at_gtau_one(fig1_gtau_one):
-    """Paper, Fig. 1b: at g tau = 1 the tip angle jumps by between pi/2 and pi."""
-    jumps = np.abs(fig1_gtau_one.snap_jumps)
+    """Paper, Fig. 1b: at g tau = 1 the tip angle jumps by between pi/2 and pi;
+    Fig. 1e: the effective energy drops at every snap (to a lower branch). The
+    series holds the states just before and after each snap."""
+    result = fig1_gtau_one
+    jumps = np.abs(result.snap_jumps)
     assert len(jumps) >= 3
     assert np.all((jumps > math.pi / 2) & (jumps < math.pi))
-    assert fig1_gtau_one.n_snaps == len(jumps)
+    assert result.n_snaps == len(jumps)
+    for time, before, after in zip(result.snap_times, result.snap_profiles_before,
+                                   result.snap_profiles_after):
+        i = int(np.flatnonzero(result.t == time)[0])
+        assert np.array_equal(result.theta_profiles[i - 1], before)
+        assert np.array_equal(result.theta_profiles[i], after)
+        assert result.t[i] - result.t[i - 1] < 1e-6  # the fold, located to the snap tolerance
+        assert result.energy[i] < 0.9 * result.energy[i - 1]
 
 
 def test_snap_times_converge_with_the_time_step(fig1_gtau_one, fig1_gtau_one_trapezoid):
