@@ -29,6 +29,15 @@ def relaxation_factor(rate, t):
     where that exponential does (an unbounded stress is the physics there).
     Broadcasts over arrays; returns a float for scalar input.
     """
+    if isinstance(rate, (int, float)) and isinstance(t, (int, float)):  # fast path for ODE right-hand sides
+        if t == 0:
+            return 0.0
+        if rate == 0:
+            return float(t)
+        try:
+            return -math.expm1(-rate * t) / rate
+        except OverflowError:
+            return math.inf
     rate, t = np.broadcast_arrays(np.asarray(rate, float), np.asarray(t, float))
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         value = -np.expm1(-rate * t) / np.where(rate == 0, 1.0, rate)
@@ -64,9 +73,9 @@ def _channel_mode_stress(t, growth_rate: float, mode: MaxwellMode):
     at once for the viscous mode (a = 0, b = 1, c = eta).
     """
     a, b, c = mode.constitutive_coefficients()
-    t = np.asarray(t, float)
     if a == 0:
-        return np.full_like(t, -c * growth_rate / b), np.full_like(t, c * growth_rate / b)
+        constant = np.ones_like(t, dtype=float) * (c * growth_rate / b)
+        return -constant, constant
     return (-c * growth_rate * relaxation_factor(b + growth_rate, t),
             c * growth_rate * relaxation_factor(b - growth_rate, t))
 
@@ -80,8 +89,7 @@ def channel_excess_stress(t, growth_rate: float, material: Material):
     tau = 0: S = (-eta g, eta g) (growing Stokes); tau = inf: S = mu (e^{-g t} - 1,
     e^{g t} - 1) (growing neo-Hookean, B_e = diag(e^{-g t}, e^{g t})).
     """
-    t = np.asarray(t, float)
-    S_xx, S_yy = np.zeros_like(t), np.zeros_like(t)
+    S_xx = S_yy = np.zeros_like(t, dtype=float)
     for mode in stress_modes(material):
         xx, yy = _channel_mode_stress(t, growth_rate, mode)
         S_xx, S_yy = S_xx + xx, S_yy + yy
