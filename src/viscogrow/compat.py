@@ -14,7 +14,7 @@ interpolation points       method                      property
 lifting / set_bc scale     ``scale=``                  ``alpha=``
 bounding boxes             geometry.BoundingBoxTree    geometry.bb_tree
 point collisions           compute_collisions          compute_collisions_points
-gmsh I/O                   io.gmshio (same names; 0.9 adds dtype)
+gmsh I/O ghost mode        shared_facet default        explicit partitioner
 =========================  ==========================  ==========================
 
 Nothing here imports DOLFINx at module level, so ``library_versions`` works on
@@ -23,7 +23,7 @@ a machine without it.
 from __future__ import annotations
 
 import importlib
-from typing import Any, Sequence
+from typing import Sequence
 
 
 def library_versions() -> dict[str, str]:
@@ -161,22 +161,18 @@ def cells_containing(mesh, points):
 # --- Gmsh --------------------------------------------------------------------
 
 def gmsh_model_to_mesh(model, comm, rank: int, gdim: int):
-    """(mesh, cell_tags, facet_tags) from a Gmsh model living on ``rank``."""
+    """(mesh, cell_tags, facet_tags) from a Gmsh model living on ``rank``.
+
+    Interior-facet integrals (the DG stress fluxes) need facet-sharing ghosts:
+    the default of 0.5, an explicit partitioner since 0.6."""
     from dolfinx.io import gmshio
 
-    mesh, cell_tags, facet_tags = gmshio.model_to_mesh(model, comm, rank, gdim=gdim)[:3]
-    return mesh, cell_tags, facet_tags
-
-
-def read_gmsh_file(path: str, comm, rank: int, gdim: int):
-    from dolfinx.io import gmshio
-
-    mesh, cell_tags, facet_tags = gmshio.read_from_msh(path, comm, rank, gdim=gdim)[:3]
-    return mesh, cell_tags, facet_tags
-
-
-def form_compiler_options(options: dict[str, Any]) -> dict[str, Any]:
-    """Keyword arguments of ``fem.form`` passing FFCx options (renamed in 0.6)."""
     if dolfinx_version() >= (0, 6):
-        return {"form_compiler_options": options}
-    return {"form_compiler_params": options}
+        from dolfinx.mesh import GhostMode, create_cell_partitioner
+
+        partitioner = create_cell_partitioner(GhostMode.shared_facet)
+        mesh, cell_tags, facet_tags = gmshio.model_to_mesh(
+            model, comm, rank, gdim=gdim, partitioner=partitioner)[:3]
+    else:
+        mesh, cell_tags, facet_tags = gmshio.model_to_mesh(model, comm, rank, gdim=gdim)[:3]
+    return mesh, cell_tags, facet_tags
