@@ -21,7 +21,7 @@ with omega = (1/I) int y S dy = m(t) sin(k x) and I = 4 mu a^3 / 3 (eq.
 
 R the memory integral :func:`~viscogrow.reference.relaxation_factor`. In the
 R form the removable singularity at g tau = 1 (C_yy = 1 + g t) and the elastic
-limit tau = inf (C_xx = 1, C_yy = e^{g t}) are exact.
+limit tau = inf (C_xx = e^{-g t}, C_yy = e^{g t}) are exact.
 
 Every tau is one code path: the moments are carried as M = mu m (stress
 units), which the coefficients (a, b, c) of :mod:`viscogrow.material` turn into
