@@ -328,7 +328,10 @@ def small_angle_load(t, growth_rate: float, relaxation_time: float, bending_modu
         positive = t > 0
         if np.any(positive):
             tp = t[positive]
+            # chunks bound the (times x panels x nodes) work arrays to a few MB
+            memory = np.concatenate([_memory_integral(chunk, growth_rate, relaxation_time)
+                                     for chunk in np.array_split(tp, -(-tp.size // 256))])
             load[positive] = (bending_modulus * (math.pi / length) ** 2 * growth_rate
                               * np.exp(-growth_rate * tp) / (2.0 * np.sqrt(-np.expm1(-growth_rate * tp)))
-                              * _memory_integral(tp, growth_rate, relaxation_time))
+                              * memory)
     return load[()] if load.ndim == 0 else load
