@@ -111,7 +111,7 @@ class Equilibrium:
         m = self.grid.size
         theta, reactions = x[:m], x[m:]
         out = np.empty_like(x)
-        out[:m] = (self.bending * (self.grid.laplacian @ theta)
+        out[:m] = (self.bending * self.grid.second_difference(theta)
                    - self.load_factor * torque_gradient(theta, reactions) + self.q_known)
         if self.shift:
             out[:m] -= self.shift * (theta - self.anchor)

@@ -52,6 +52,15 @@ class BeamGrid:
             self._sign = np.ones(nodes)
         self.size = len(self.unknown_nodes)
         self.laplacian = self._second_difference()
+        self._diagonals = [self.laplacian.diagonal(k) for k in (-1, 0, 1)]
+
+    def second_difference(self, theta: np.ndarray) -> np.ndarray:
+        """L theta by the three diagonals (the matrix is tridiagonal; cheaper than CSR)."""
+        lower, diagonal, upper = self._diagonals
+        out = diagonal * theta
+        out[1:] += lower * theta[:-1]
+        out[:-1] += upper * theta[1:]
+        return out
 
     def _second_difference(self) -> sp.csr_matrix:
         m, h2 = self.size, self.h ** 2

@@ -14,15 +14,28 @@ solve of the same bordered system with the diagonal shift zeta/dt~. The pseudo
 step is controlled by the motion, dt~ <- dt~ min(4, 0.1 / |dtheta|_inf): it
 grows geometrically out of the slow neck just past the fold, limits the motion
 during the snap to 0.1 rad per step, and grows again near the new minimum,
-where a plain Newton solve (shift 0) finishes the relaxation.
+where a plain Newton solve (shift 0) finishes the relaxation. A pseudo-step
+that moves more than 0.2 rad is refused and retried at a quarter of the step:
+a large proximal step can have several solutions, and Newton may pick one off
+the flow's path (a snap to the wrong branch).
+
+Just past the fold the state sits in the slow neck of the vanished branch
+(normal form dx/dt~ = mu + x^2, mu small): the flow creeps for ~100 pseudo-steps
+before it accelerates. It leaves in the direction the branch was moving as it
+reached the fold (dtheta/dt ~ v / sqrt(t* - t), v the critical mode), so the
+relaxation starts KICK = 0.02 rad along the branch's last motion, well inside
+the basin of the snap (which moves theta by O(1)).
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from .equilibrium import Equilibrium
 
 MOTION_PER_STEP = 0.1  # radians (max norm) per pseudo-step during the snap
+KICK = 0.02  # radians (max norm) along the branch's last motion to start the relaxation
 
 
 class RelaxationError(RuntimeError):
@@ -30,28 +43,34 @@ class RelaxationError(RuntimeError):
 
 
 def relax(equilibrium: Equilibrium, theta: np.ndarray, reactions: np.ndarray, drag: float,
-          tolerance: float, max_steps: int):
-    """Relax (theta, reactions) to a stationary state.
+          tolerance: float, max_steps: int, direction: np.ndarray | None = None):
+    """Relax (theta, reactions) to a stationary state, starting KICK along `direction`.
 
     Returns (theta, reactions, newton_iterations).
     """
+    if direction is not None and np.any(direction):
+        theta = theta + KICK * direction / np.max(np.abs(direction))
     pseudo_step = 1e-3 * drag
     iterations = 0
-    residual = float("nan")
+    residual = previous_residual = math.inf
     try:
         for _ in range(max_steps):
             equilibrium.shift = drag / pseudo_step
             equilibrium.anchor = theta
             converged, new_theta, new_reactions, its = equilibrium.solve(theta, reactions)
             iterations += its
-            if not converged:
+            motion = float(np.max(np.abs(new_theta - theta))) if converged else math.inf
+            if motion > 2.0 * MOTION_PER_STEP:
+                # no solution near the anchor, or Newton jumped to a far root of the
+                # pseudo-step: a shorter step keeps the relaxation on the flow's path
                 pseudo_step /= 4.0
                 continue
-            motion = float(np.max(np.abs(new_theta - theta)))
             theta, reactions = new_theta, new_reactions
             equilibrium.shift = 0.0
             residual = np.linalg.norm(equilibrium.residual(np.concatenate([theta, reactions])))
-            if residual < 1e3 * tolerance and motion < MOTION_PER_STEP:
+            settling = residual < previous_residual  # not still accelerating out of the fold
+            previous_residual = residual
+            if settling and residual < 1e3 * tolerance and motion < MOTION_PER_STEP:
                 converged, final_theta, final_reactions, its = equilibrium.solve(theta, reactions)
                 iterations += its
                 if converged and np.max(np.abs(final_theta - theta)) < MOTION_PER_STEP:

@@ -4,8 +4,9 @@ Units inside: L0 = 1, I(0) = 1, 1/g = 1, so tau -> g tau and the shape depends
 on g tau alone. Each time step
 
 1. advances q by eq. ``q-evol`` with the chosen scheme (``q_evolution``),
-2. solves eq. ``q-balance`` with the end-to-end constraint by SNES from a
-   linear predictor (``equilibrium``); a solve that fails, or that lands more
+2. solves eq. ``q-balance`` with the end constraints by SNES from a
+   quadratic predictor through the last three states of the branch
+   (``equilibrium``); a solve that fails, or that lands more
    than ``jump_threshold`` away from the predictor, is not the continuation of
    the branch,
 3. on such a failure halves the step (accepting every sub-step that succeeds),
@@ -89,7 +90,7 @@ class _Checkpoint:
     theta: np.ndarray
     reactions: np.ndarray
     q: np.ndarray
-    previous: tuple | None
+    branch: tuple
     energy: tuple
     stored: int
     grid_index: int
@@ -153,7 +154,9 @@ class _Run:
         self.newton_iterations += its
         self.t, self.theta, self.reactions = t0, theta, reactions
         self.q = q
-        self.previous = None  # (step, theta, reactions) of the last regular step: the predictor
+        self.gradient = torque_gradient(theta, reactions)
+        # (t, theta, reactions) of the last states on the current branch, for the predictor
+        self.branch = deque([(t0, theta, reactions)], maxlen=3)
         j1, j2 = seed.history_integrals(t0, self.inverse_tau)
         shape_slopes = self._slopes(shape)
         self.energy = RunningEnergy(self.grid.h, self.inverse_tau, t0, self._slopes(theta),
@@ -163,29 +166,35 @@ class _Run:
     # -- one step ------------------------------------------------------------
     def _split(self, t_new: float):
         """(c, q*) of the step to t_new, and set eq. q-balance there."""
-        gradient = torque_gradient(self.theta, self.reactions)
-        c, q_known = self.q_evolution.split(t_new - self.t, self.q, gradient)
+        c, q_known = self.q_evolution.split(t_new - self.t, self.q, self.gradient)
         self._set_level(t_new, 1.0 + c, q_known)
         return c, q_known
+
+    def _predict(self, t_new: float):
+        """Lagrange extrapolation of (theta, reactions) through the branch's last states."""
+        times = [state[0] for state in self.branch]
+        weights = [math.prod((t_new - tj) / (ti - tj) for tj in times if tj != ti) for ti in times]
+        theta = sum(w * state[1] for w, state in zip(weights, self.branch))
+        reactions = sum(w * state[2] for w, state in zip(weights, self.branch))
+        return theta, reactions
 
     def _attempt(self, t_new: float):
         """Try the step to t_new; returns (ok, theta, reactions, c, q_known)."""
         c, q_known = self._split(t_new)
-        guess_theta, guess_reactions = self.theta, self.reactions
-        if self.previous is not None:
-            ratio = (t_new - self.t) / self.previous[0]
-            guess_theta = self.theta + ratio * (self.theta - self.previous[1])
-            guess_reactions = self.reactions + ratio * (self.reactions - self.previous[2])
+        guess_theta, guess_reactions = self._predict(t_new)
         converged, theta, reactions, its = self.equilibrium.solve(guess_theta, guess_reactions)
         self.newton_iterations += its
         ok = converged and np.max(np.abs(theta - guess_theta)) <= self.params.jump_threshold
         return ok, theta, reactions, c, q_known
 
     def _accept(self, t_new, theta, reactions, c, q_known, snapped: bool) -> None:
-        self.previous = None if snapped else (t_new - self.t, self.theta, self.reactions)
+        if snapped:
+            self.branch.clear()
+        self.branch.append((t_new, theta, reactions))
         self.t = t_new
         self.theta, self.reactions = theta, reactions
-        self.q = self.q_evolution.new_q(c, q_known, torque_gradient(theta, reactions))
+        self.gradient = torque_gradient(theta, reactions)
+        self.q = self.q_evolution.new_q(c, q_known, self.gradient)
         self.energy.advance(self.t, self._slopes(theta))
         self.steps += 1
 
@@ -193,8 +202,7 @@ class _Run:
         """|q_{n+1} - q_{n+1}^{Euler}|_inf / (tolerance (1 + |q_{n+1}|_inf))."""
         step = t_new - self.t
         q_new = self.q_evolution.new_q(c, q_known, torque_gradient(theta, reactions))
-        gradient = torque_gradient(self.theta, self.reactions)
-        euler = self.q + step * self.q_evolution.rate(self.q, gradient)
+        euler = self.q + step * self.q_evolution.rate(self.q, self.gradient)
         scale = self.params.tolerance * (1.0 + float(np.max(np.abs(q_new))))
         return float(np.max(np.abs(q_new - euler))) / scale
 
@@ -239,7 +247,7 @@ class _Run:
     def _checkpoint(self, grid_index: int) -> None:
         energy = self.energy
         self.checkpoints.append(_Checkpoint(
-            self.t, self.theta, self.reactions, self.q, self.previous,
+            self.t, self.theta, self.reactions, self.q, tuple(self.branch),
             (energy.time, energy.slope, energy.j1, energy.j2), len(self.series["t"]), grid_index))
         while len(self.checkpoints) > 1 and self.checkpoints[1].t <= self.t - FOLD_APPROACH:
             self.checkpoints.popleft()
@@ -249,7 +257,8 @@ class _Run:
         point = self.checkpoints[0]
         self.checkpoints.clear()
         self.t, self.theta, self.reactions, self.q = point.t, point.theta, point.reactions, point.q
-        self.previous = point.previous
+        self.gradient = torque_gradient(self.theta, self.reactions)
+        self.branch = deque(point.branch, maxlen=3)
         energy = self.energy
         energy.time, energy.slope, energy.j1, energy.j2 = point.energy
         for values in self.series.values():
@@ -321,10 +330,11 @@ class _Run:
         self.relaxations += 1
         before = self.grid.full(self.theta)
         c, q_known = self._split(t_new)
+        direction = self.theta - self.branch[-2][1] if len(self.branch) > 1 else None
         try:
             theta, reactions, its = relax(self.equilibrium, self.theta, self.reactions,
                                           p.relaxation_drag, p.newton_tolerance,
-                                          p.max_relaxation_steps)
+                                          p.max_relaxation_steps, direction)
         except RelaxationError as error:
             if self.series["t"][-1] != self.t:
                 self._store()
