@@ -55,8 +55,17 @@ def _write_run(group: h5py.Group, result: RunResult) -> None:
         for name, values in arrays.items():
             sub.create_dataset(name, data=np.asarray(values))
     for name, value in result.attrs.items():
-        group.attrs[name] = value
+        group.attrs[name] = _attribute(value)
     group.attrs["status"] = result.status
+
+
+def _attribute(value: Any) -> Any:
+    """HDF5 attributes hold numbers, strings and arrays of them; None is "none"."""
+    if value is None:
+        return "none"
+    if isinstance(value, (bool, int, float, str, np.number, np.ndarray)):
+        return value
+    return str(value)
 
 
 def sweep_summary(runs: list[tuple[dict, RunResult]]) -> dict[str, np.ndarray]:
@@ -99,13 +108,13 @@ class ResultsFile:
         temporary = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
         with h5py.File(temporary, "w") as h5:
             for name, value in self.attrs.items():
-                h5.attrs[name] = value
+                h5.attrs[name] = _attribute(value)
             if sweep:
                 runs = h5.create_group("runs")
                 for index, (swept, result) in enumerate(self.runs):
                     group = runs.create_group(str(index))
                     for key, value in swept.items():
-                        group.attrs[key] = value
+                        group.attrs[key] = _attribute(value)
                     _write_run(group, result)
                 summary = h5.create_group("summary")
                 for name, values in sweep_summary(self.runs).items():

@@ -99,24 +99,22 @@ def run(config, model: str, progress, comm) -> RunResult:
 
 
 def figures(study, runs, folder) -> None:
-    fig, (profiles, ratio) = new_figure(2)
+    fig, (axial, transverse, ratio) = new_figure(3, width=4.2)
     for run, (_, result) in zip(study.runs, runs):
         if "profiles" not in result.groups:
             continue
-        prof = result.groups["profiles"]
-        profiles.plot(prof["x"], prof["v_y"], label=f"g = {run.config.growth.expression.value():g}")
-    if runs and "profiles" in runs[0][1].groups:
-        prof = runs[0][1].groups["profiles"]
-        profiles.plot(prof["x"], prof["v_y_nongrowing"], "k--", label="non-growing")
+        prof, g = result.groups["profiles"], run.config.growth.expression.value()
+        axial.plot(prof["x"], prof["v_y"], label=f"g = {g:g}")
+        transverse.plot(prof["x"], prof["v_x"], label=f"g = {g:g}")
+        ratio.plot(0.0, result.summary["k_growing_viscous"] / result.summary["k0"], "ko")
+    if runs and "first_order" in runs[0][1].groups:
         curve = runs[0][1].groups["first_order"]
         ratio.plot(curve["weissenberg"], curve["k_ratio"], "C3-",
                    label="paper's first-order prediction, eq. darcy-visc")
-    for _, result in runs:
-        if "k0" in result.summary:
-            ratio.plot(0.0, result.summary["k_growing_viscous"] / result.summary["k0"], "ko")
     ratio.plot([], [], "ko", label="growing Stokes (exact): k = k0")
-    profiles.set(xlabel="x", ylabel="v_y(x, y = 0)", title="exact growing-Stokes profiles")
-    profiles.legend(fontsize=7)
+    axial.set(xlabel="x", ylabel="v_y(x, y = 0)", title="axial velocity (any g at y = 0)")
+    transverse.set(xlabel="x", ylabel="v_x(x)", title="inflow from the walls, v_x = g h(x)")
     ratio.set(xlabel="gτ", ylabel="k / k0", title="pore permeability")
-    ratio.legend(fontsize=7)
+    for axes in (axial, transverse, ratio):
+        axes.legend(fontsize=7)
     save_figure(fig, folder / "permeability.png")

@@ -29,8 +29,10 @@ class Section(_Base):
 
     thickness: Optional[PositiveNumber] = None  # a(0), half-thickness of the layer
     wall_separation: Optional[PositiveNumber] = None  # L
-    mode_number: Optional[int] = None  # n, k = pi n / L
+    mode_number: Optional[int] = None  # n, k = pi n / L (default 1)
+    wavenumber: Optional[PositiveNumber] = None  # k directly, instead of mode_number
     drag: Optional[PositiveNumber] = None  # chi, friction with the surrounding medium
+    initial_amplitude: Optional[PositiveNumber] = None  # Y_k(0)
 
 
 def _parameters(config):
