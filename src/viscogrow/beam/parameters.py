@@ -62,10 +62,9 @@ class BeamParameters:
     end_time: T (the beam scene passes 5/g).
     dt: time step (physical time); the initial step when ``adaptive``.
     scheme: q-evol scheme, one of ``SCHEMES``.
-    adaptive: error-controlled step with the chosen scheme: the local error of
-        q is estimated against an explicit-Euler step (the embedded first-order
-        pair; use with "trapezoid"); ``dt`` is the first step, ``max_step`` the
-        largest.
+    adaptive: error-controlled step with the chosen scheme, local error of q
+        estimated as dt/2 |f_{n+1} - f_n| (``solver``); ``dt`` is the first
+        step, ``max_step`` the largest.
     tolerance: local error tolerance of the adaptive step, on q in units I/L0^3,
         relative to 1 + |q|_inf.
     max_step: largest adaptive step (physical time).

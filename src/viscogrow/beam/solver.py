@@ -17,15 +17,16 @@ on g tau alone. Each time step
 
 At a fold the branch ends like theta* + C sqrt(t* - t), so f of eq. q-evol has
 f'' ~ (t* - t)^{-3/2}: the steps that end at the fold leave an O(dt^{3/2})
-error. First-order schemes do not notice; for the trapezoidal rule the run
+error. First-order schemes do not notice, nor does the adaptive step, which
+shrinks there by itself; for the fixed-step trapezoidal rule the run
 rolls back to the state FOLD_APPROACH before the located fold and re-approaches
 it with steps graded as dt sqrt((t* - t) / FOLD_APPROACH) (summed error O(dt^2),
 as for ``time_grid``), about 2 FOLD_APPROACH / dt extra steps per snap.
 
 With ``adaptive`` the step is chosen so that the local error of q, estimated
-by the difference to an explicit-Euler step, q_{n+1} - (q_n + dt f_n), stays
-below tolerance (1 + |q|_inf); the step grows at most by 2 and up to
-``max_step``.
+as dt/2 |f_{n+1} - f_n| (for the trapezoidal rule its difference to an
+explicit-Euler step), stays below tolerance (1 + |q|_inf); the step grows at
+most by 2 and up to ``max_step``.
 """
 from __future__ import annotations
 
@@ -120,7 +121,8 @@ class _Run:
         self.relaxations = 0
         self.series = {key: [] for key in ("t", "tip", "energy", "load", "vertical", "theta")}
         self.snaps = {key: [] for key in ("t", "jump", "before", "after")}
-        self.regrade_folds = params.scheme == "trapezoid"
+        # the adaptive step grades itself towards a fold (f changes fast there)
+        self.regrade_folds = params.scheme == "trapezoid" and not params.adaptive
         self.checkpoints: deque[_Checkpoint] = deque()
         self._seed()
 
@@ -199,12 +201,17 @@ class _Run:
         self.steps += 1
 
     def _local_error(self, t_new, theta, reactions, c, q_known) -> float:
-        """|q_{n+1} - q_{n+1}^{Euler}|_inf / (tolerance (1 + |q_{n+1}|_inf))."""
-        step = t_new - self.t
-        q_new = self.q_evolution.new_q(c, q_known, torque_gradient(theta, reactions))
-        euler = self.q + step * self.q_evolution.rate(self.q, self.gradient)
+        """dt/2 |f_{n+1} - f_n|_inf / (tolerance (1 + |q_{n+1}|_inf)).
+
+        The local error of the first-order schemes, and the difference between
+        the trapezoidal and the explicit-Euler step: an embedded pair, whose
+        estimate is conservative for the trapezoidal rule.
+        """
+        gradient = torque_gradient(theta, reactions)
+        q_new = self.q_evolution.new_q(c, q_known, gradient)
+        change = self.q_evolution.rate(q_new, gradient) - self.q_evolution.rate(self.q, self.gradient)
         scale = self.params.tolerance * (1.0 + float(np.max(np.abs(q_new))))
-        return float(np.max(np.abs(q_new - euler))) / scale
+        return 0.5 * (t_new - self.t) * float(np.max(np.abs(change))) / scale
 
     # -- output -----------------------------------------------------------------
     def _store(self) -> None:
