@@ -198,6 +198,7 @@ class Study:
     config: Any  # the validated top-level model (the sweep's base values)
     runs: list[Run]
     raw: dict  # the resolved input mapping, for the provenance copy
+    overrides: tuple[str, ...] = ()  # the --set assignments, to rebuild the study elsewhere
 
     @property
     def scene(self):
@@ -474,7 +475,7 @@ def load_study(path: str | Path | None, overrides: list[str] = (), default: Path
             context = ", ".join(f"{k}={v!r}" for k, v in swept.items())
             prefix = f"sweep ({context}): "
         runs.append(Run(_validate(run_data, source, lines, prefix, lines.get(("sweep",))), swept))
-    return Study(source, base, runs, data)
+    return Study(source, base, runs, data, tuple(overrides))
 
 
 def _deep_copy(data: Any) -> Any:

@@ -42,6 +42,15 @@ class RunResult:
     status: str = STATUS_COMPLETE
 
 
+class SceneFailure(RuntimeError):
+    """A run that could not finish (a solver that cannot converge, NaN). It carries
+    what the run had computed up to its last good step; the sweep goes on."""
+
+    def __init__(self, message: str, partial: RunResult | None = None):
+        super().__init__(message)
+        self.partial = partial
+
+
 def _write_run(group: h5py.Group, result: RunResult) -> None:
     if result.timeseries:
         series = group.create_group("timeseries")

@@ -10,7 +10,9 @@ module owns the folder and the order of events:
 4. draw the figures and mark the file ``complete`` (or ``failed``).
 
 Under MPI, scenes without a mesh spread their runs over the ranks (one rank
-per run); mesh scenes run each point on all ranks. Rank 0 alone writes.
+per run); mesh scenes run each point on all ranks. Without MPI, ``jobs > 1``
+spreads the runs of a mesh-free sweep over that many worker processes.
+Rank 0 (the parent process) alone writes.
 """
 from __future__ import annotations
 
@@ -27,14 +29,10 @@ from pathlib import Path
 from . import __version__
 from .config import ConfigError, Study
 from .outputs import (STATUS_COMPLETE, STATUS_FAILED, STATUS_INCOMPLETE, ResultsFile,
-                      RunResult)
+                      RunResult, SceneFailure)
 from .progress import Progress
 
 RESULTS_NAME, CONFIG_NAME = "results.h5", "config.yaml"
-
-
-class SceneFailure(RuntimeError):
-    """A run that could not finish (solver divergence, NaN): the sweep goes on."""
 
 
 @dataclass
@@ -109,13 +107,36 @@ def _run_one(study: Study, index: int, comm, progress: Progress) -> tuple[RunRes
     try:
         result = study.scene.run(run.config, study.model, progress, comm)
     except SceneFailure as err:
-        return RunResult(status=STATUS_FAILED, attrs={"error": str(err)}), str(err)
+        result = err.partial or RunResult()
+        result.status = STATUS_FAILED
+        result.attrs["error"] = str(err)
+        return result, str(err)
     progress(1.0)
     return result, None
 
 
+def _pool_run(job: tuple[str, tuple[str, ...], int]) -> tuple[RunResult, str | None]:
+    """One run in a worker process: the study is rebuilt from its file and overrides
+    (configs are validated again there: cheap, and nothing unpicklable crosses)."""
+    from .config import load_study
+
+    source, overrides, index = job
+    study = load_study(source, list(overrides))
+    return _run_one(study, index, None, Progress(1, rank=1))
+
+
+def _pooled_runs(study: Study, jobs: int):
+    """(index, result, failure) in order, from ``jobs`` spawned worker processes."""
+    import multiprocessing
+
+    tasks = [(study.source, study.overrides, index) for index in range(len(study.runs))]
+    with multiprocessing.get_context("spawn").Pool(min(jobs, len(tasks))) as pool:
+        for index, (result, failure) in enumerate(pool.imap(_pool_run, tasks)):
+            yield index, result, failure
+
+
 def run_study(study: Study, out: str | None = None, overwrite: bool = False,
-              log=sys.stdout) -> Outcome:
+              log=sys.stdout, jobs: int = 1) -> Outcome:
     world = _world()
     rank, size = (world.rank, world.size) if world is not None else (0, 1)
     folder = None
@@ -140,11 +161,21 @@ def run_study(study: Study, out: str | None = None, overwrite: bool = False,
     failures: list[str] = []
     started = time.time()
     try:
-        if study.scene.parallel(study.model) == "runs" and world is not None and size > 1:
+        runs_parallel = study.scene.parallel(study.model) == "runs"
+        if runs_parallel and size > 1:
             _spread_runs(study, world, progress, results, failures, sweep)
         else:
-            for index, run in enumerate(study.runs):
-                result, failure = _run_one(study, index, world, progress)
+            pooled = runs_parallel and jobs > 1 and len(study.runs) > 1
+            if pooled:
+                outcomes = _pooled_runs(study, jobs)
+            else:
+                outcomes = ((index, *_run_one(study, index, world, progress))
+                            for index in range(len(study.runs)))
+            for index, result, failure in outcomes:
+                run = study.runs[index]
+                if pooled:  # workers do not draw: count finished runs
+                    progress.start_run(index, _label(run.swept))
+                    progress(1.0)
                 if rank == 0:
                     results.add(run.swept, result)
                     results.write(STATUS_INCOMPLETE, sweep=sweep)

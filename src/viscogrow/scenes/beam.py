@@ -3,6 +3,9 @@ growing beam"): theta(s, t) in the initial arclength s in [0, L0].
 
 Models:
 
+- ``full`` (default): the nonlinear beam, eqs. ``q-evol`` and ``q-balance`` on
+  PETSc SNES with snaps relaxed in fictitious time (:mod:`viscogrow.beam`);
+  a sweep over g tau reproduces the paper's Fig. 1 (b)-(f).
 - ``small-angle`` (SI ``sec:small-angle``): theta = A(t) cos(pi s / L0) with
   A = 2 sqrt(1 - e^{-g t}) (eq. ``sa-amplitude``), independent of g tau, and the
   load F(t) by quadrature of eq. ``sa-force-full``, beside its elastic limit
@@ -10,22 +13,58 @@ Models:
 """
 from __future__ import annotations
 
+import math
+from dataclasses import fields
+from typing import Optional
+
 import numpy as np
 
 from ..config import PositiveNumber, Section as _Base
-from ..outputs import RunResult, new_figure, save_figure, weissenberg_label
+from ..outputs import RunResult, SceneFailure, new_figure, save_figure, weissenberg_label
 
 NAME = "beam"
 DESCRIPTION = "pinned growing beam: snaps and a tip-angle staircase at g*tau ~ 1 (Fig. 1)"
-MODELS = {"small-angle": "A(t) = 2 sqrt(1 - e^{-gt}) and the load by quadrature (g t << 1)"}
-DEFAULT_MODEL = "small-angle"
+MODELS = {"full": "nonlinear theta(s, t) on PETSc SNES, snaps by fictitious-time relaxation",
+          "small-angle": "A(t) = 2 sqrt(1 - e^{-gt}) and the load by quadrature (g t << 1)"}
+DEFAULT_MODEL = "full"
+# config keys of the common sections that feed BeamParameters
+_COMMON = {"growth_rate": "growth.rate", "relaxation_time": "material.tau",
+           "end_time": "time.end", "dt": "time.dt"}
 
 
 class Section(_Base):
-    """``beam:`` section. length: L0; bending_modulus: I (mu absorbed, eq. ``bending-modulus``)."""
+    """``beam:`` section. Unset keys take the defaults of
+    :class:`viscogrow.beam.BeamParameters`, whose docstring documents each one;
+    the values used are recorded in results.h5 (attributes ``beam_*``).
+    length: L0; bending_modulus: I (mu absorbed, eq. ``bending-modulus``)."""
 
-    length: PositiveNumber = 1.0
-    bending_modulus: PositiveNumber = 1.0
+    length: Optional[PositiveNumber] = None
+    bending_modulus: Optional[PositiveNumber] = None
+    thickness_growth_rate: Optional[float] = None
+    nodes: Optional[int] = None
+    scheme: Optional[str] = None
+    adaptive: Optional[bool] = None
+    tolerance: Optional[PositiveNumber] = None
+    max_step: Optional[PositiveNumber] = None
+    constraint: Optional[str] = None
+    spring_constant: Optional[float] = None
+    seed_time: Optional[PositiveNumber] = None
+    output_every: Optional[int] = None
+    symmetry: Optional[str] = None
+    relaxation_drag: Optional[PositiveNumber] = None
+    snap_time_tolerance: Optional[PositiveNumber] = None
+    jump_threshold: Optional[PositiveNumber] = None
+    newton_tolerance: Optional[PositiveNumber] = None
+    max_relaxation_steps: Optional[int] = None
+
+
+def _parameters(config):
+    from ..beam import BeamParameters
+
+    mode = config.material.to_material().modes[0]
+    return BeamParameters(growth_rate=config.growth.expression.value(),
+                          relaxation_time=mode.relaxation_time, end_time=config.time.end,
+                          dt=config.time.dt, **config.beam.model_dump(exclude_none=True))
 
 
 def check(config) -> tuple[str, str] | None:
@@ -34,22 +73,73 @@ def check(config) -> tuple[str, str] | None:
         return "growth.rate", f"the beam needs a uniform growth rate > 0, got {growth.source!r}"
     if len(config.material.to_material().modes) != 1:
         return "material.modes", "the beam models one Maxwell mode"
+    if (config.model or DEFAULT_MODEL) != "full":
+        small_angle_only = set(config.beam.model_dump(exclude_none=True)) - {"length", "bending_modulus"}
+        if small_angle_only:
+            return f"beam.{sorted(small_angle_only)[0]}", "is a key of model: full, not small-angle"
+        return None
+    try:
+        _parameters(config)
+    except ValueError as err:
+        key, _, message = str(err).partition(": ")
+        if key == "relaxation_time" and "got 0" in message:
+            message = "the full beam needs tau > 0 (eq. q-evol divides by tau), got 0"
+        return _COMMON.get(key, f"beam.{key}"), message or str(err)
     return None
 
 
 def run(config, model: str, progress, comm) -> RunResult:
+    return (_run_full if model == "full" else _run_small_angle)(config, progress)
+
+
+def _run_full(config, progress) -> RunResult:
+    from ..beam import BeamSolverError, solve_beam
+
+    parameters = _parameters(config)
+    try:
+        result = solve_beam(parameters, lambda t: progress(t / parameters.end_time))
+    except BeamSolverError as err:
+        raise SceneFailure(str(err), _full_result(err.last_good_state)
+                           if err.last_good_state is not None else None) from None
+    return _full_result(result)
+
+
+def _full_result(result) -> RunResult:
+    parameters = result.parameters
+    series = {"t": result.t, "tip_angle": result.tip_angle, "energy": result.energy,
+              "load": result.load, "vertical_load": result.vertical_load,
+              "length_ratio": result.length_ratio}
+    summary = {"weissenberg": parameters.g_tau, "n_snaps": result.n_snaps,
+               "tip_angle_final": result.tip_angle[-1], "energy_final": result.energy[-1],
+               "newton_iterations": result.newton_iterations, "steps": result.steps,
+               "relaxations": result.relaxations}
+    groups = {"snaps": {"snap_times": result.snap_times, "snap_jumps": result.snap_jumps,
+                        "profiles_before": result.snap_profiles_before,
+                        "profiles_after": result.snap_profiles_after},
+              "profiles": {"s": result.s, "theta": result.theta_profiles,
+                           "t": result.t, "final_theta": result.final_theta}}
+    attrs = {f"beam_{f.name}": getattr(parameters, f.name) for f in fields(parameters)}
+    attrs["symmetry_note"] = ("solved on the half beam s >= L0/2 by antisymmetry, "
+                              "theta(L0 - s) = -theta(s); profiles hold the whole beam"
+                              if result.symmetry == "antisymmetric" else "whole beam solved")
+    attrs.update({f"note_{k}": str(v) for k, v in result.notes.items()})
+    return RunResult(series, summary, groups, attrs)
+
+
+def _run_small_angle(config, progress) -> RunResult:
     from ..reference import (euler_load, small_angle_amplitude, small_angle_load,
                              small_angle_viscous_load)
 
-    section = config.beam
+    length = config.beam.length or 1.0
+    bending_modulus = config.beam.bending_modulus or 1.0
     mode = config.material.to_material().modes[0]
     g = config.growth.expression.value()
     t = np.arange(0.0, config.time.end + 0.5 * config.time.dt, config.time.dt)[1:]
-    arguments = (g, mode.relaxation_time, section.bending_modulus, section.length)
+    arguments = (g, mode.relaxation_time, bending_modulus, length)
     series = {"t": t, "amplitude": small_angle_amplitude(t, g),
               "length_ratio": np.exp(g * t),
               "load": small_angle_load(t, *arguments),
-              "load_elastic_limit": euler_load(t, g, section.bending_modulus, section.length),
+              "load_elastic_limit": euler_load(t, g, bending_modulus, length),
               "load_viscous_limit": small_angle_viscous_load(t, *arguments)}
     progress(1.0)
     return RunResult(series, {"weissenberg": mode.weissenberg(g),
@@ -58,6 +148,87 @@ def run(config, model: str, progress, comm) -> RunResult:
 
 
 def figures(study, runs, folder) -> None:
+    if study.model == "full":
+        _figures_full(study, runs, folder)
+    else:
+        _figures_small_angle(study, runs, folder)
+
+
+def _highlighted(runs, wanted=(0.1, 1.0, 100.0)):
+    """The runs closest (in log g tau) to the paper's three regimes, or all (<= 3)."""
+    done = [(r.summary["weissenberg"], k) for k, (_, r) in enumerate(runs) if "t" in r.timeseries]
+    if len(done) <= 3:
+        return [k for _, k in done]
+    chosen = []
+    for target in wanted:
+        k = min(done, key=lambda item: abs(math.log(item[0] / target)))[1]
+        if k not in chosen:
+            chosen.append(k)
+    return chosen
+
+
+def _figures_full(study, runs, folder) -> None:
+    """Fig. 1 (b)-(f): tip angle vs L/L0 with snaps, shapes around a snap, N_snaps(g tau),
+    E(t), E(T) vs g tau."""
+    from ..beam.result import SNAP_ANGLE
+
+    fig, axes = new_figure(3, 2, width=4.6, height=3.4)
+    tip, shape, count, energy, final_energy, _ = axes
+    axes[-1].axis("off")
+    for k in _highlighted(runs):
+        swept, result = runs[k]
+        label = f"gτ = {result.summary['weissenberg']:g}"
+        series = result.timeseries
+        line, = tip.plot(series["length_ratio"], np.degrees(series["tip_angle"]), label=label)
+        g = result.attrs["beam_growth_rate"]
+        for t_snap, jump in zip(result.groups["snaps"]["snap_times"],
+                                result.groups["snaps"]["snap_jumps"]):
+            if abs(jump) > SNAP_ANGLE:
+                tip.axvline(math.exp(g * t_snap), color=line.get_color(), lw=0.5, alpha=0.5)
+        energy.plot(series["t"] * g, series["energy"], label=label, color=line.get_color())
+    tip.set(xlabel="L / L0", ylabel="tip angle θ(L0, t) [deg]", title="(b) tip angle, snaps marked")
+    tip.legend(fontsize=7)
+    energy.set(xlabel="g t", ylabel="E(t)", title="(e) effective energy")
+    energy.legend(fontsize=7)
+
+    _snap_shapes(shape, runs)
+    points = sorted((r.summary["weissenberg"], r.summary["n_snaps"], r.summary["energy_final"])
+                    for _, r in runs if "n_snaps" in r.summary)
+    if points:
+        gtau, n_snaps, e_final = map(np.array, zip(*points))
+        count.plot(gtau, n_snaps, "o-")
+        final_energy.plot(gtau, e_final, "o-")
+    count.set(xlabel="gτ", ylabel="N_snaps(T)", xscale="log", title="(d) snaps with |Δθ| > π/2")
+    final_energy.set(xlabel="gτ", ylabel="E(T)", xscale="log", yscale="log", title="(f) energy at T")
+    save_figure(fig, folder / "beam_fig1.png")
+
+
+def _snap_shapes(axes, runs) -> None:
+    """(c) the beam just before and after the first snap with |Delta theta| > pi/2,
+    in the run closest to g tau = 1."""
+    from ..beam.result import SNAP_ANGLE
+
+    candidates = [(abs(math.log(r.summary["weissenberg"])), r) for _, r in runs
+                  if "snaps" in r.groups and np.any(np.abs(r.groups["snaps"]["snap_jumps"]) > SNAP_ANGLE)]
+    axes.set(xlabel="x / L0", ylabel="y / L0", title="(c) shape before / after a snap", aspect="equal")
+    if not candidates:
+        return
+    result = min(candidates, key=lambda item: item[0])[1]
+    snaps = result.groups["snaps"]
+    first = int(np.argmax(np.abs(snaps["snap_jumps"]) > SNAP_ANGLE))
+    s, t_snap = result.groups["profiles"]["s"], snaps["snap_times"][first]
+    stretch = math.exp(result.attrs["beam_growth_rate"] * t_snap) / result.attrs["beam_length"]
+    for theta, colour, label in ((snaps["profiles_before"][first], "C0", "before"),
+                                 (snaps["profiles_after"][first], "C3", "after")):
+        ds = np.diff(s)
+        x = np.concatenate([[0], np.cumsum(0.5 * ds * (np.cos(theta[1:]) + np.cos(theta[:-1])))])
+        y = np.concatenate([[0], np.cumsum(0.5 * ds * (np.sin(theta[1:]) + np.sin(theta[:-1])))])
+        axes.plot(stretch * x, stretch * y, color=colour, label=label)
+    axes.legend(fontsize=7, title=f"gτ = {result.summary['weissenberg']:g}, t = {t_snap:.3g}",
+                title_fontsize=7)
+
+
+def _figures_small_angle(study, runs, folder) -> None:
     fig, (amplitude, load) = new_figure(2)
     for run, (swept, result) in zip(study.runs, runs):
         series = result.timeseries
@@ -65,7 +236,7 @@ def figures(study, runs, folder) -> None:
             continue
         label = weissenberg_label(swept, run.config)
         amplitude.plot(series["length_ratio"], series["amplitude"], label=label)
-        line, = load.plot(series["t"], -series["load"], label=label)
+        load.plot(series["t"], -series["load"], label=label)
     if runs and "t" in runs[0][1].timeseries:
         series = runs[0][1].timeseries
         load.plot(series["t"], -series["load_elastic_limit"], "k--", label="Euler load (elastic)")
