@@ -23,7 +23,7 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import h5py
 import numpy as np
@@ -40,6 +40,16 @@ class RunResult:
     groups: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
     attrs: dict[str, Any] = field(default_factory=dict)
     status: str = STATUS_COMPLETE
+
+
+@dataclass
+class RunContext:
+    """What a scene's ``run`` gets besides its config."""
+
+    progress: Callable[[float], None]  # fraction of the run done, 0..1
+    comm: Any  # the run's MPI communicator (None without MPI)
+    folder: Path  # the study's output folder, for field files (XDMF)
+    name: str = "run"  # file stem for this run's own files: "run" or "run<k>" in a sweep
 
 
 class SceneFailure(RuntimeError):

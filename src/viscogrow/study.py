@@ -29,7 +29,7 @@ from pathlib import Path
 from . import __version__
 from .config import ConfigError, Study
 from .outputs import (STATUS_COMPLETE, STATUS_FAILED, STATUS_INCOMPLETE, ResultsFile,
-                      RunResult, SceneFailure)
+                      RunContext, RunResult, SceneFailure)
 from .progress import Progress
 
 RESULTS_NAME, CONFIG_NAME = "results.h5", "config.yaml"
@@ -101,11 +101,13 @@ def _label(swept: dict) -> str:
                      for k, v in swept.items())
 
 
-def _run_one(study: Study, index: int, comm, progress: Progress) -> tuple[RunResult, str | None]:
+def _run_one(study: Study, index: int, comm, progress: Progress,
+             folder: Path) -> tuple[RunResult, str | None]:
     run = study.runs[index]
     progress.start_run(index, _label(run.swept))
+    context = RunContext(progress, comm, folder, f"run{index}" if study.swept_keys else "run")
     try:
-        result = study.scene.run(run.config, study.model, progress, comm)
+        result = study.scene.run(run.config, study.model, context)
     except SceneFailure as err:
         result = err.partial or RunResult()
         result.status = STATUS_FAILED
@@ -115,21 +117,21 @@ def _run_one(study: Study, index: int, comm, progress: Progress) -> tuple[RunRes
     return result, None
 
 
-def _pool_run(job: tuple[str, tuple[str, ...], int]) -> tuple[RunResult, str | None]:
+def _pool_run(job: tuple[str, tuple[str, ...], int, Path]) -> tuple[RunResult, str | None]:
     """One run in a worker process: the study is rebuilt from its file and overrides
     (configs are validated again there: cheap, and nothing unpicklable crosses)."""
     from .config import load_study
 
-    source, overrides, index = job
+    source, overrides, index, folder = job
     study = load_study(source, list(overrides))
-    return _run_one(study, index, None, Progress(1, rank=1))
+    return _run_one(study, index, None, Progress(1, rank=1), folder)
 
 
-def _pooled_runs(study: Study, jobs: int):
+def _pooled_runs(study: Study, jobs: int, folder: Path):
     """(index, result, failure) in order, from ``jobs`` spawned worker processes."""
     import multiprocessing
 
-    tasks = [(study.source, study.overrides, index) for index in range(len(study.runs))]
+    tasks = [(study.source, study.overrides, index, folder) for index in range(len(study.runs))]
     with multiprocessing.get_context("spawn").Pool(min(jobs, len(tasks))) as pool:
         for index, (result, failure) in enumerate(pool.imap(_pool_run, tasks)):
             yield index, result, failure
@@ -163,13 +165,13 @@ def run_study(study: Study, out: str | None = None, overwrite: bool = False,
     try:
         runs_parallel = study.scene.parallel(study.model) == "runs"
         if runs_parallel and size > 1:
-            _spread_runs(study, world, progress, results, failures, sweep)
+            _spread_runs(study, world, progress, results, failures, sweep, folder)
         else:
             pooled = runs_parallel and jobs > 1 and len(study.runs) > 1
             if pooled:
-                outcomes = _pooled_runs(study, jobs)
+                outcomes = _pooled_runs(study, jobs, folder)
             else:
-                outcomes = ((index, *_run_one(study, index, world, progress))
+                outcomes = ((index, *_run_one(study, index, world, progress, folder))
                             for index in range(len(study.runs)))
             for index, result, failure in outcomes:
                 run = study.runs[index]
@@ -200,7 +202,7 @@ def run_study(study: Study, out: str | None = None, overwrite: bool = False,
     return Outcome(folder, failures)
 
 
-def _spread_runs(study, world, progress, results, failures, sweep) -> None:
+def _spread_runs(study, world, progress, results, failures, sweep, folder) -> None:
     """Round-robin over ranks, one rank per run; rank 0 gathers after each round."""
     from mpi4py import MPI
 
@@ -208,7 +210,7 @@ def _spread_runs(study, world, progress, results, failures, sweep) -> None:
     size = world.size
     for first in range(0, len(study.runs), size):
         index = first + world.rank
-        mine = _run_one(study, index, single, progress) if index < len(study.runs) else None
+        mine = _run_one(study, index, single, progress, folder) if index < len(study.runs) else None
         gathered = world.gather(mine, root=0)
         if world.rank == 0:
             for offset, item in enumerate(gathered):

@@ -108,6 +108,7 @@ def upper_convected_transport(S, v, g, dim: int):
 class Forms:
     residual: ufl.Form
     jacobian: ufl.Form
+    preconditioner: ufl.Form       # for linear_solver="fieldsplit"
     modes: list[ModeConstants]
     growth_rate: object            # UFL expression of g
     cauchy_stress: object          # UFL expression of sigma
@@ -165,6 +166,7 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
             S_in = condition.stress(x, t, i) if condition.stress is not None else 0 * S
             F += -a * inflow * ufl.inner(S - S_in, T) * ds(tag)
         total_stress = total_stress + S
+    stress_residual = F
 
     eta_s = _constant(mesh, problem.material.solvent_viscosity)
     sigma = total_stress + eta_s * strain_rate - p * ufl.Identity(dim)
@@ -183,4 +185,40 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
             F += navier_slip[name] * ufl.dot(v, w_v) * ds(problem.boundary_names[name])
 
     J = ufl.derivative(F, w, ufl.TrialFunction(w.function_space))
-    return Forms(F, J, modes, g, sigma, navier_slip)
+    P = block_preconditioner(problem, w, stress_residual, modes, eta_s, time, ds)
+    return Forms(F, J, P, modes, g, sigma, navier_slip)
+
+
+def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, eta_s, time, ds):
+    """Block-diagonal preconditioner form for the Newton-Krylov solver (``newton.py``).
+
+    Eliminating S_i from its (mass-dominated) equation, S_i ~ c_i/(a_i alpha_0/dt + b_i) E(v),
+    turns the flow into a Stokes problem with the effective viscosity
+    eta_eff = eta_s + sum_i c_i/(a_i alpha_0/dt + b_i). The blocks are the
+    optimal ones for that Stokes problem and the exact stress block:
+
+        P = dF_S/dS (stress rows and columns only)
+            + int 2 eta_eff sym(grad u) : sym(grad w_v) dx + slip and drag terms
+            + int p q / eta_eff dx
+    """
+    W = w.function_space
+    trial = ufl.TrialFunction(W)
+    u, p = ufl.split(trial)[VELOCITY], ufl.split(trial)[PRESSURE]
+    tests = ufl.TestFunctions(W)
+    w_v, q = tests[VELOCITY], tests[PRESSURE]
+    # the Jacobian's stress-stress block: differentiate in the stress directions only
+    size = len(trial)
+    first_stress = problem.mesh.geometry.dim + 1
+    stress_direction = ufl.as_vector([trial[k] if k >= first_stress else 0 for k in range(size)])
+    P = ufl.derivative(stress_residual, w, stress_direction)
+    eta_eff = eta_s
+    for mode in modes:
+        eta_eff = eta_eff + mode.c / (mode.a * time.alpha[0] / time.dt + mode.b)
+    P += 2 * eta_eff * ufl.inner(ufl.sym(ufl.grad(u)), ufl.sym(ufl.grad(w_v))) * ufl.dx
+    P += p * q / eta_eff * ufl.dx
+    if problem.drag:
+        P += _constant(problem.mesh, problem.drag) * ufl.dot(u, w_v) * ufl.dx
+    for name, condition in problem.boundary_conditions.items():
+        if condition.kind == "navier_slip":
+            P += condition.slip * ufl.dot(u, w_v) * ds(problem.boundary_names[name])
+    return P

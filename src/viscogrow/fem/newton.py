@@ -2,12 +2,18 @@
 
 ``mumps``: each Newton step is a MUMPS LU solve of the monolithic Jacobian.
 
-``fieldsplit`` (Newton-Krylov for large meshes): FGMRES on the Jacobian
-preconditioned by a multiplicative field split into the flow block (v, p) and
-the stress block (S_1..S_m). The flow block is a Schur-complement split
-(``selfp`` approximation of the pressure Schur complement, algebraic multigrid
-on the velocity block); the stress block, a discontinuous mass plus upwind
-transport matrix, is solved with block-Jacobi ILU.
+``fieldsplit`` (Newton-Krylov for large meshes): FGMRES on the Jacobian,
+preconditioned by a field split of the separately assembled block-diagonal
+matrix of ``forms.block_preconditioner``: the exact stress block, and for
+(v, p) the Stokes Schur-complement pair, a viscous operator with the
+effective viscosity of the eliminated stresses and the pressure mass matrix
+scaled by its inverse. Without solvent viscosity the velocity block of the
+Jacobian itself is empty (v acts only through S), which is why the flow
+blocks come from the eliminated-stress Schur complement rather than from the
+Jacobian. The split is multiplicative over (stress, velocity, pressure)
+and takes its off-diagonal couplings from the Jacobian (block Gauss-Seidel).
+Blocks: block-Jacobi ILU (stress), algebraic multigrid (velocity), Jacobi
+(pressure mass matrix).
 
 ``petsc_options`` go verbatim into the solver's options prefix and override
 these defaults (e.g. ``{"snes_monitor": None, "ksp_type": "gmres"}``).
@@ -28,21 +34,17 @@ _prefixes = itertools.count()
 
 MUMPS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
 FIELDSPLIT = {
-    "ksp_type": "fgmres", "ksp_rtol": 1e-10, "ksp_atol": 1e-14, "ksp_max_it": 500,
+    "ksp_type": "fgmres", "ksp_rtol": 1e-10, "ksp_atol": 1e-14, "ksp_max_it": 1000,
     "ksp_gmres_restart": 200,
     "pc_type": "fieldsplit", "pc_fieldsplit_type": "multiplicative",
-    "fieldsplit_flow_ksp_type": "preonly",
-    "fieldsplit_flow_pc_type": "fieldsplit",
-    "fieldsplit_flow_pc_fieldsplit_type": "schur",
-    "fieldsplit_flow_pc_fieldsplit_schur_fact_type": "full",
-    "fieldsplit_flow_pc_fieldsplit_schur_precondition": "selfp",
-    "fieldsplit_flow_fieldsplit_velocity_ksp_type": "preonly",
-    "fieldsplit_flow_fieldsplit_velocity_pc_type": "gamg",
-    "fieldsplit_flow_fieldsplit_pressure_ksp_type": "preonly",
-    "fieldsplit_flow_fieldsplit_pressure_pc_type": "jacobi",
+    "pc_fieldsplit_off_diag_use_amat": True,
     "fieldsplit_stress_ksp_type": "preonly",
     "fieldsplit_stress_pc_type": "bjacobi",
     "fieldsplit_stress_sub_pc_type": "ilu",
+    "fieldsplit_velocity_ksp_type": "preonly",
+    "fieldsplit_velocity_pc_type": "gamg",
+    "fieldsplit_pressure_ksp_type": "preonly",
+    "fieldsplit_pressure_pc_type": "jacobi",
 }
 
 
@@ -58,13 +60,16 @@ def _owned_global_dofs(W, sub: int) -> np.ndarray:
 class NewtonSolver:
     """SNES on F(w) = 0 with Jacobian J, Dirichlet conditions by lifting."""
 
-    def __init__(self, residual: fem.Form, jacobian: fem.Form, w: fem.Function, bcs: list,
+    def __init__(self, residual: fem.Form, jacobian: fem.Form, preconditioner: fem.Form | None,
+                 w: fem.Function, bcs: list,
                  linear_solver: str, petsc_options: dict, rtol: float, atol: float,
                  stol: float, max_iterations: int, number_of_modes: int):
         self.residual, self.jacobian, self.w, self.bcs = residual, jacobian, w, bcs
         comm = w.function_space.mesh.comm
         self.b = fem_petsc.create_vector(residual)
         self.A = fem_petsc.create_matrix(jacobian)
+        self.preconditioner = preconditioner
+        self.P = fem_petsc.create_matrix(preconditioner) if preconditioner else self.A
         self.x = compat.petsc_vector(w)
         W = w.function_space
 
@@ -73,48 +78,30 @@ class NewtonSolver:
                         "snes_rtol": rtol, "snes_atol": atol, "snes_stol": stol,
                         "snes_max_it": max_iterations, "snes_error_if_not_converged": True})
         options.update(petsc_options)
-        prefix = f"viscogrow_{next(_prefixes)}_"
+        # the options stay in the database until destroy(): sub-solvers read them at setup
+        self.prefix = f"viscogrow_{next(_prefixes)}_"
+        self.options = options
         database = PETSc.Options()
         for key, value in options.items():
-            database.setValue(prefix + key, "" if value is None else value)
+            database.setValue(self.prefix + key, "" if value is None else value)
 
         self.snes = PETSc.SNES().create(comm)
-        self.snes.setOptionsPrefix(prefix)
+        self.snes.setOptionsPrefix(self.prefix)
         self.snes.setFunction(self._assemble_residual, self.b)
-        self.snes.setJacobian(self._assemble_jacobian, self.A)
+        self.snes.setJacobian(self._assemble_jacobian, self.A, self.P)
         self.snes.setFromOptions()
         if linear_solver == "fieldsplit":
             self._set_fields(W, number_of_modes)
-        for key in options:
-            database.delValue(prefix + key)
 
     def _set_fields(self, W, number_of_modes: int) -> None:
-        """Index sets of the flow and stress blocks, and of v and p inside the flow block."""
-        velocity = _owned_global_dofs(W, VELOCITY)
-        pressure = _owned_global_dofs(W, PRESSURE)
+        """Index sets of the stress (S_1..S_m), velocity and pressure blocks, in this order."""
         stress = np.concatenate([_owned_global_dofs(W, 2 + i) for i in range(number_of_modes)])
-        flow = np.sort(np.concatenate([velocity, pressure]))
         comm = W.mesh.comm
-        make = lambda indices: PETSc.IS().createGeneral(np.sort(indices).astype(PETSc.IntType),
-                                                         comm=comm)
-        pc = self.snes.getKSP().getPC()
-        pc.setFieldSplitIS(("flow", make(flow)), ("stress", make(stress)))
-        # inside the flow block, rows are the flow dofs in ascending global order
-        offset = comm.exscan(len(flow)) or 0
-        position = np.searchsorted(flow, velocity)
-        self._flow_fields = (make(position + offset),
-                             make(np.searchsorted(flow, pressure) + offset))
-        self.snes.getKSP().setOperators(self.A)
-        self._flow_pc_ready = False
-
-    def _configure_flow_split(self) -> None:
-        pc = self.snes.getKSP().getPC()
-        pc.setUp()
-        flow_pc = pc.getFieldSplitSubKSP()[0].getPC()
-        flow_pc.setFieldSplitIS(("velocity", self._flow_fields[0]),
-                                ("pressure", self._flow_fields[1]))
-        flow_pc.setFromOptions()
-        self._flow_pc_ready = True
+        self.snes.getKSP().getPC().setFieldSplitIS(
+            *((name, PETSc.IS().createGeneral(np.sort(dofs).astype(PETSc.IntType), comm=comm))
+              for name, dofs in (("stress", stress),
+                                 ("velocity", _owned_global_dofs(W, VELOCITY)),
+                                 ("pressure", _owned_global_dofs(W, PRESSURE)))))
 
     def _assemble_residual(self, snes, x, b) -> None:
         x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
@@ -132,17 +119,23 @@ class NewtonSolver:
         A.zeroEntries()
         fem_petsc.assemble_matrix(A, self.jacobian, self.bcs)
         A.assemble()
+        if P.handle != A.handle:
+            P.zeroEntries()
+            fem_petsc.assemble_matrix(P, self.preconditioner, self.bcs)
+            P.assemble()
 
     def solve(self) -> tuple[int, int]:
         """Solve in place for ``w``; returns (Newton iterations, KSP iterations)."""
-        if hasattr(self, "_flow_fields") and not self._flow_pc_ready:
-            self._assemble_jacobian(self.snes, self.x, self.A, self.A)
-            self._configure_flow_split()
         self.snes.solve(None, self.x)
         self.x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         return self.snes.getIterationNumber(), self.snes.getLinearSolveIterations()
 
     def destroy(self) -> None:
+        database = PETSc.Options()
+        for key in self.options:
+            database.delValue(self.prefix + key)
         self.snes.destroy()
+        if self.P.handle != self.A.handle:
+            self.P.destroy()
         self.A.destroy()
         self.b.destroy()

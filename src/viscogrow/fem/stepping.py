@@ -113,7 +113,10 @@ def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = No
     forms = growing_maxwell_forms(problem, w, w_old, w_older, time)
     dirichlet = dirichlet_conditions(problem, W, time.t)
     residual, jacobian = fem.form(forms.residual), fem.form(forms.jacobian)
-    solver = NewtonSolver(residual, jacobian, w, dirichlet.bcs, problem.linear_solver,
+    preconditioner = (fem.form(forms.preconditioner) if problem.linear_solver == "fieldsplit"
+                      else None)
+    solver = NewtonSolver(residual, jacobian, preconditioner, w, dirichlet.bcs,
+                          problem.linear_solver,
                           problem.petsc_options, problem.newton_rtol, problem.newton_atol,
                           problem.newton_stol, problem.max_newton_iterations, number_of_modes)
     diagnostics = Diagnostics(problem, w, forms.cauchy_stress)

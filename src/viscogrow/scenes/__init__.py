@@ -1,8 +1,10 @@
 """The scenes: each a geometry of the paper with the models it can be solved by.
 
 A scene module defines a config ``Section`` (its own YAML section, with
-documented defaults), ``check(config)`` for cross-field rules, ``run(config,
-model, progress, comm) -> RunResult`` and ``figures(study, runs, folder)``.
+documented defaults), ``check(config)`` for cross-field rules,
+``run(config, model, context) -> RunResult`` (context: progress, MPI
+communicator, output folder; :class:`~viscogrow.outputs.RunContext`) and
+``figures(study, runs, folder)``.
 Scenes import their heavy dependencies (SciPy, DOLFINx, PETSc) inside ``run``
 so that reading a config stays fast.
 """

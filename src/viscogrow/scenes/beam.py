@@ -20,7 +20,7 @@ from typing import Optional
 import numpy as np
 
 from ..config import PositiveNumber, Section as _Base
-from ..outputs import RunResult, SceneFailure, new_figure, save_figure, weissenberg_label
+from ..outputs import RunContext, RunResult, SceneFailure, new_figure, save_figure, weissenberg_label
 
 NAME = "beam"
 DESCRIPTION = "pinned growing beam: snaps and a tip-angle staircase at g*tau ~ 1 (Fig. 1)"
@@ -88,16 +88,16 @@ def check(config) -> tuple[str, str] | None:
     return None
 
 
-def run(config, model: str, progress, comm) -> RunResult:
-    return (_run_full if model == "full" else _run_small_angle)(config, progress)
+def run(config, model: str, context: RunContext) -> RunResult:
+    return (_run_full if model == "full" else _run_small_angle)(config, context)
 
 
-def _run_full(config, progress) -> RunResult:
+def _run_full(config, context: RunContext) -> RunResult:
     from ..beam import BeamSolverError, solve_beam
 
     parameters = _parameters(config)
     try:
-        result = solve_beam(parameters, lambda t: progress(t / parameters.end_time))
+        result = solve_beam(parameters, lambda t: context.progress(t / parameters.end_time))
     except BeamSolverError as err:
         raise SceneFailure(str(err), _full_result(err.last_good_state)
                            if err.last_good_state is not None else None) from None
@@ -126,7 +126,7 @@ def _full_result(result) -> RunResult:
     return RunResult(series, summary, groups, attrs)
 
 
-def _run_small_angle(config, progress) -> RunResult:
+def _run_small_angle(config, context: RunContext) -> RunResult:
     from ..reference import (euler_load, small_angle_amplitude, small_angle_load,
                              small_angle_viscous_load)
 
@@ -141,7 +141,6 @@ def _run_small_angle(config, progress) -> RunResult:
               "load": small_angle_load(t, *arguments),
               "load_elastic_limit": euler_load(t, g, bending_modulus, length),
               "load_viscous_limit": small_angle_viscous_load(t, *arguments)}
-    progress(1.0)
     return RunResult(series, {"weissenberg": mode.weissenberg(g),
                               "amplitude_final": series["amplitude"][-1],
                               "load_final": series["load"][-1]})

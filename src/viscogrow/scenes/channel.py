@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..config import Section as _Base
-from ..outputs import RunResult, new_figure, save_figure, weissenberg_label
+from ..outputs import RunContext, RunResult, new_figure, save_figure, weissenberg_label
 
 NAME = "channel"
 DESCRIPTION = "frictionless channel: stress bounded below g*tau = 1, exponential above"
@@ -39,7 +39,7 @@ def check(config) -> tuple[str, str] | None:
     return None
 
 
-def run(config, model: str, progress, comm) -> RunResult:
+def run(config, model: str, context: RunContext) -> RunResult:
     from ..reduced.channel import integrate_channel
     from ..reference import (channel_growth_exponent, channel_sigma_xx,
                              channel_stationary_sigma_xx)
@@ -66,7 +66,6 @@ def run(config, model: str, progress, comm) -> RunResult:
             summary["weissenberg"] = mode.weissenberg(g)
             summary["growth_exponent_exact"] = float(channel_growth_exponent(g, mode))
             summary["growth_exponent_measured"] = _late_exponent(t, series["sigma_xx"])
-    progress(1.0)
     return RunResult(series, summary)
 
 

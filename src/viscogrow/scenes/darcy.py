@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from ..config import NonNegativeNumber, PositiveNumber, Section as _Base
-from ..outputs import RunResult, new_figure, save_figure
+from ..outputs import RunContext, RunResult, new_figure, save_figure
 
 NAME = "darcy"
 DESCRIPTION = "Navier-slip pore: growing Stokes permeability = k0; paper's first-order g*tau rise"
@@ -65,7 +65,7 @@ def _permeability(x: np.ndarray, flow, y: float) -> float:
     return mean_v / -dpdy
 
 
-def run(config, model: str, progress, comm) -> RunResult:
+def run(config, model: str, context: RunContext) -> RunResult:
     from ..reference import (darcy_first_order_ratio, darcy_permeability,
                              navier_slip_channel_flow)
 
@@ -93,7 +93,6 @@ def run(config, model: str, progress, comm) -> RunResult:
                            "v_y_nongrowing": flow(0.0)(x, 0.0)[1]},
               "first_order": {"weissenberg": curve,
                               "k_ratio": darcy_first_order_ratio(curve, L, eta, slip)}}
-    progress(1.0)
     return RunResult(summary=summary, groups=groups,
                      attrs={"profiles_note": "profiles at y = 0; v0 = mean axial velocity at y = 0"})
 

@@ -15,7 +15,7 @@ from typing import Optional
 import numpy as np
 
 from ..config import PositiveNumber, Section as _Base
-from ..outputs import RunResult, new_figure, save_figure, weissenberg_label
+from ..outputs import RunContext, RunResult, new_figure, save_figure, weissenberg_label
 
 NAME = "wrinkle"
 DESCRIPTION = "layer between frictionless walls: wrinkle amplitude peaks at g*tau ~ 1"
@@ -53,7 +53,7 @@ def check(config) -> tuple[str, str] | None:
     return None
 
 
-def run(config, model: str, progress, comm) -> RunResult:
+def run(config, model: str, context: RunContext) -> RunResult:
     from ..reduced.wrinkle import integrate_wrinkle
 
     parameters = _parameters(config)
@@ -67,7 +67,6 @@ def run(config, model: str, progress, comm) -> RunResult:
                "amplitude_final": series["amplitude"][-1]}
     if len(material.modes) == 1:
         summary["weissenberg"] = material.modes[0].weissenberg(g)
-    progress(1.0)
     return RunResult(series, summary, attrs={f"wrinkle_{k}": v for k, v in asdict(parameters).items()})
 
 
