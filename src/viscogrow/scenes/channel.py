@@ -8,29 +8,56 @@ axis), stays bounded for g tau < 1 and grows as exp((g tau - 1) t / tau)
 above. Models:
 
 - ``reduced``: the two ODEs integrated numerically, compared with the closed form;
-- ``fem``: the full model on a Gmsh channel (DOLFINx), see :mod:`viscogrow.fem`.
+- ``fem``: the full model on a Gmsh channel (DOLFINx), see :mod:`viscogrow.fem`;
+  mesh, boundary conditions by name and discretisation in the ``channel:``
+  section (:mod:`viscogrow.scenes.fem_study`). With the default frictionless
+  walls it is compared with the closed form; with other walls (Navier slip,
+  no-slip, inflow) it is the general growing-Maxwell pore, and in the viscous
+  limit (tau = 0) with an inflow it is compared with the exact growing Stokes
+  flow and Darcy's k0 (``configs/stokes-slip.yaml``).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from ..config import Section as _Base
 from ..outputs import RunContext, RunResult, new_figure, save_figure, weissenberg_label
+from .fem_study import FEMSection, build_problem, fem_run_result, solve
 
 NAME = "channel"
 DESCRIPTION = "frictionless channel: stress bounded below g*tau = 1, exponential above"
-MODELS = {"reduced": "two stress ODEs (exact model of this flow), checked against the closed form"}
+MODELS = {"reduced": "two stress ODEs (exact model of this flow), checked against the closed form",
+          "fem": "full growing-Maxwell model on a Gmsh mesh (DOLFINx, PETSc Newton)"}
 DEFAULT_MODEL = "reduced"
+MESH_MODELS = ("fem",)
 
 
-class Section(_Base):
-    """``channel:`` section. ``rtol``: relative tolerance of the ODE integrator."""
+class Section(FEMSection):
+    """``channel:`` section. ``rtol``: relative tolerance of the reduced model's ODE
+    integrator; ``mesh``, ``boundaries``, ``fem``: the FEM model (see fem_study)."""
 
     rtol: float = 1e-10
 
 
+def _frictionless(section: Section) -> bool:
+    """The paper's channel: the closed form applies."""
+    kinds = {name: b.kind for name, b in section.boundaries.items()}
+    return section.mesh.file is None and kinds == {
+        "wall_left": "frictionless", "wall_right": "frictionless",
+        "bottom": "symmetry", "top": "traction_free"}
+
+
 def check(config) -> tuple[str, str] | None:
     growth = config.growth.expression
+    if (config.model or DEFAULT_MODEL) == "fem":
+        from ..geometry.rectangles import BOUNDARIES
+
+        unknown = set(config.channel.boundaries) - set(BOUNDARIES)
+        if config.channel.mesh.file is None and unknown:
+            return (f"channel.boundaries.{sorted(unknown)[0]}",
+                    f"not a boundary of the channel mesh; expected {', '.join(BOUNDARIES)}")
+        return None
     if growth.variables - {"t"}:
         return "growth.rate", ("the reduced channel is uniform in space: expected a number or "
                                f"an expression of t only, got {growth.source!r}")
@@ -40,9 +67,67 @@ def check(config) -> tuple[str, str] | None:
 
 
 def run(config, model: str, context: RunContext) -> RunResult:
+    return (_run_fem if model == "fem" else _run_reduced)(config, context)
+
+
+def _run_fem(config, context: RunContext) -> RunResult:
+    section = config.channel
+    problem = build_problem(config, section, context)
+    result = solve(problem, context)
+    growth, material = config.growth.expression, problem.material
+    run_result = fem_run_result(result, {})
+    series = run_result.timeseries
+    if "sigma_nn_wall_right" in series:  # the wall stress the paper's sigma_xx is
+        series["sigma_xx"] = series["sigma_nn_wall_right"]
+    if _frictionless(section):
+        run_result.summary.update(_against_closed_form(series, growth, material))
+    elif len(material.modes) == 1 and material.modes[0].is_viscous and growth.is_constant:
+        run_result.summary.update(_stokes_errors(config, problem, result))
+    if len(material.modes) == 1 and growth.is_constant:
+        run_result.summary["weissenberg"] = material.modes[0].weissenberg(growth.value())
+    return run_result
+
+
+def _stokes_errors(config, problem, result) -> dict[str, float]:
+    """Viscous limit in a slip channel: the FEM flow against the exact growing Stokes
+    flow (relative L2 errors of v and grad p) and the measured permeability
+    k = int v_y / int (-dp/dy) (exact for v_y = (g y + v0) h(x)) against k0."""
+    import ufl
+    from dolfinx import fem
+    from mpi4py import MPI
+
+    from ..reference import darcy_permeability, navier_slip_channel_flow
+
+    walls = [b for name, b in config.channel.boundaries.items() if name.startswith("wall")]
+    if not walls or any(b.kind not in ("navier_slip", "no_slip") for b in walls):
+        return {}
+    slip = math.inf if walls[0].kind == "no_slip" else walls[0].slip
+    inflow = config.channel.boundaries.get("bottom")
+    mean_inflow = 0.0
+    if inflow is not None and inflow.kind == "inflow":
+        from ..expressions import Expression
+
+        mean_inflow = float(np.mean(Expression.parse(inflow.velocity[1])(
+            x=np.linspace(-1, 1, 2001) * config.channel.mesh.half_width, y=0.0, t=0.0)))
+    mesh, eta = problem.mesh, problem.material.modes[0].viscosity
+    half_width, g = config.channel.mesh.half_width, config.growth.expression.value()
+    x = ufl.SpatialCoordinate(mesh)
+    v_exact = ufl.as_vector(navier_slip_channel_flow(x[0], x[1], half_width, eta, slip, g,
+                                                     mean_inflow)[:2])
+
+    def integral(form) -> float:
+        return mesh.comm.allreduce(fem.assemble_scalar(fem.form(form * ufl.dx)), op=MPI.SUM)
+
+    v, p = result.velocity, result.pressure
+    error = math.sqrt(integral(ufl.inner(v - v_exact, v - v_exact)) / integral(ufl.inner(v_exact, v_exact)))
+    permeability = integral(v[1]) / integral(-p.dx(1))
+    k0 = darcy_permeability(half_width, eta, slip)
+    return {"velocity_relative_l2_error": error, "permeability": permeability, "k0": k0,
+            "permeability_relative_error": abs(permeability / k0 - 1)}
+
+
+def _run_reduced(config, context: RunContext) -> RunResult:
     from ..reduced.channel import integrate_channel
-    from ..reference import (channel_growth_exponent, channel_sigma_xx,
-                             channel_stationary_sigma_xx)
 
     material = config.material.to_material()
     growth = config.growth.expression
@@ -52,21 +137,31 @@ def run(config, model: str, context: RunContext) -> RunResult:
     t = solution["t"]
     series = {"t": t, "sigma_xx": solution["sigma_xx"], "sigma_yy": np.zeros_like(t),
               "S_xx": solution["S_xx"], "S_yy": solution["S_yy"]}
-    summary = {"sigma_xx_final": series["sigma_xx"][-1]}
-    if growth.is_constant:
-        g = growth.value()
-        exact = channel_sigma_xx(t, g, material)
-        series["sigma_xx_exact"] = exact
-        scale = np.maximum(np.abs(exact), np.finfo(float).tiny)
-        summary["max_relative_error"] = float(np.max(np.abs(series["sigma_xx"] - exact) / scale)[()]
-                                              if t.size > 1 else 0.0)
-        summary["stationary_sigma_xx"] = float(channel_stationary_sigma_xx(g, material))
-        if len(material.modes) == 1:
-            mode = material.modes[0]
-            summary["weissenberg"] = mode.weissenberg(g)
-            summary["growth_exponent_exact"] = float(channel_growth_exponent(g, mode))
-            summary["growth_exponent_measured"] = _late_exponent(t, series["sigma_xx"])
-    return RunResult(series, summary)
+    return RunResult(series, _against_closed_form(series, growth, material))
+
+
+def _against_closed_form(series: dict, growth, material) -> dict:
+    """Adds ``sigma_xx_exact`` to the series; returns the summary: the error
+    max_t |sigma_xx - exact| / max_t |exact|, the stationary value, g tau, and the
+    exponent above g tau = 1, exact and measured from the late-time slope."""
+    from ..reference import (channel_growth_exponent, channel_sigma_xx,
+                             channel_stationary_sigma_xx)
+
+    t, sigma = series["t"], series["sigma_xx"]
+    summary = {"sigma_xx_final": float(sigma[-1])}
+    if not growth.is_constant:
+        return summary
+    g = growth.value()
+    exact = series["sigma_xx_exact"] = channel_sigma_xx(t, g, material)
+    scale = np.max(np.abs(exact))
+    summary["max_relative_error"] = float(np.max(np.abs(sigma - exact)) / scale) if scale else 0.0
+    summary["stationary_sigma_xx"] = float(channel_stationary_sigma_xx(g, material))
+    if len(material.modes) == 1:
+        mode = material.modes[0]
+        summary["weissenberg"] = mode.weissenberg(g)
+        summary["growth_exponent_exact"] = float(channel_growth_exponent(g, mode))
+        summary["growth_exponent_measured"] = _late_exponent(t, sigma)
+    return summary
 
 
 def _late_exponent(t: np.ndarray, sigma: np.ndarray) -> float:
@@ -82,20 +177,21 @@ def figures(study, runs, folder) -> None:
     """sigma_xx(t) per run; over a sweep, the stationary value and the exponent vs g tau."""
     fig, (curves,) = new_figure()
     for run, (swept, result) in zip(study.runs, runs):
-        if "t" not in result.timeseries:
-            continue
         series = result.timeseries
+        if "sigma_xx" not in series:
+            continue
         line, = curves.plot(series["t"], -series["sigma_xx"], label=weissenberg_label(swept, run.config))
         if "sigma_xx_exact" in series:
             curves.plot(series["t"][::max(1, len(series["t"]) // 25)],
                         -series["sigma_xx_exact"][::max(1, len(series["t"]) // 25)],
                         "o", ms=3, mfc="none", color=line.get_color())
     curves.set(xlabel="t", ylabel="−σ_xx (wall compression)", yscale="log",
-               title="channel: σ_xx(t), lines ODE, circles closed form")
+               title=f"channel: σ_xx(t), lines {study.model}, circles closed form")
     curves.legend(fontsize=7)
     save_figure(fig, folder / "sigma_xx.png")
 
-    points = [(r.summary["weissenberg"], r) for _, r in runs if "weissenberg" in r.summary]
+    points = [(r.summary["weissenberg"], r) for _, r in runs
+              if "growth_exponent_measured" in r.summary]
     if len(points) < 2:
         return
     from ..reference import channel_stationary_sigma_xx

@@ -1,0 +1,208 @@
+"""The YAML side of a finite-element run, shared by the scenes with ``model: fem``.
+
+A scene section holds three sub-sections::
+
+    mesh: {half_width: 1.0, length: 2.0, size: 0.5, wall_size: null,
+           grading_distance: null, order: 1, file: null}   # file: a .msh instead
+    boundaries:                       # by the mesh's boundary names
+      wall_left:  {kind: frictionless}
+      wall_right: {kind: navier_slip, slip: 10.0}
+      bottom:     {kind: inflow, velocity: ["0", "1.5*(1 - x**2)"]}
+      top:        {kind: traction_free}
+    fem: {scheme: bdf2, linear_solver: mumps, ...}   # discretisation and solver
+
+Kinds: frictionless, symmetry (v.n = 0, no tangential traction), no_slip,
+navier_slip (tangential traction -slip v.t), traction_free (an outlet), inflow
+(velocity components and, optionally, the entering excess stress
+[S_xx, S_xy, S_yy] of every mode, as expressions of x, y, t).
+:func:`build_problem` turns the section into a :class:`viscogrow.fem.FEMProblem`
+and :func:`fem_run_result` the solver's output into a :class:`RunResult`.
+"""
+from __future__ import annotations
+
+from typing import Any, Optional, Union
+
+from pydantic import Field, model_validator
+
+from ..config import NonNegativeNumber, PositiveNumber, Section
+from ..expressions import Expression, ExpressionError
+from ..outputs import RunContext, RunResult
+
+BOUNDARY_KINDS = ("frictionless", "symmetry", "no_slip", "navier_slip", "traction_free", "inflow")
+
+
+class MeshSection(Section):
+    """Gmsh rectangle [-half_width, half_width] x [0, length]; sizes are element sizes,
+    ``wall_size`` grades the mesh towards the walls x = +-half_width over
+    ``grading_distance``; ``order`` is the geometry order; ``file`` a .msh to read instead."""
+
+    half_width: PositiveNumber = 1.0
+    length: PositiveNumber = 2.0
+    size: PositiveNumber = 0.5
+    wall_size: Optional[PositiveNumber] = None
+    grading_distance: Optional[PositiveNumber] = None
+    order: int = 1
+    file: Optional[str] = None
+
+    @model_validator(mode="after")
+    def _check(self) -> "MeshSection":
+        if self.order not in (1, 2):
+            raise ValueError(f"order: expected 1 or 2, got {self.order}")
+        return self
+
+
+def _parse(expression: Union[float, str], key: str) -> Expression:
+    try:
+        return Expression.parse(expression)
+    except ExpressionError as err:
+        raise ValueError(f"{key}: {err}") from None
+
+
+class BoundarySection(Section):
+    kind: str
+    slip: NonNegativeNumber = 0.0
+    velocity: Optional[list[Union[float, str]]] = None
+    stress: Optional[list[Union[float, str]]] = None
+
+    @model_validator(mode="after")
+    def _check(self) -> "BoundarySection":
+        if self.kind not in BOUNDARY_KINDS:
+            raise ValueError(f"kind: expected one of {', '.join(BOUNDARY_KINDS)}, got {self.kind!r}")
+        if self.kind == "inflow" and (self.velocity is None or len(self.velocity) != 2):
+            raise ValueError("velocity: an inflow needs two components [v_x, v_y]")
+        if self.stress is not None and len(self.stress) != 3:
+            raise ValueError("stress: expected three components [S_xx, S_xy, S_yy]")
+        for name in ("velocity", "stress"):
+            for component in getattr(self, name) or []:
+                _parse(component, name)
+        return self
+
+
+def _default_boundaries() -> dict[str, BoundarySection]:
+    """The paper's channel: frictionless walls, symmetry at y = 0, free outlet."""
+    return {"wall_left": BoundarySection(kind="frictionless"),
+            "wall_right": BoundarySection(kind="frictionless"),
+            "bottom": BoundarySection(kind="symmetry"),
+            "top": BoundarySection(kind="traction_free")}
+
+
+class DiscretisationSection(Section):
+    """Time scheme (euler: order 1, bdf2: order 2), adaptive step, elements
+    (Taylor-Hood P2/P1 for v, p; stresses DG with upwind fluxes or CG with SUPG),
+    substrate drag Gamma, the linear solver (mumps LU, or fieldsplit: GMRES with a
+    Schur complement on v-p and a block preconditioner on the stress), PETSc options
+    passed verbatim, probe points, and XDMF output every n steps (0: first and last)."""
+
+    scheme: str = "bdf2"
+    adaptive: bool = False
+    time_tolerance: PositiveNumber = 1e-4
+    velocity_degree: int = 2
+    stress_degree: int = 1
+    stress_family: str = "DG"
+    stabilisation: str = "upwind"
+    drag: NonNegativeNumber = 0.0
+    linear_solver: str = "mumps"
+    petsc_options: dict[str, Union[str, float, int, bool]] = Field(default_factory=dict)
+    max_newton_iterations: int = 25
+    probes: list[list[float]] = Field(default_factory=list)
+    xdmf: bool = True
+    xdmf_every: int = 0
+
+    @model_validator(mode="after")
+    def _check(self) -> "DiscretisationSection":
+        choices = {"scheme": ("euler", "bdf2"), "stress_family": ("DG", "CG"),
+                   "linear_solver": ("mumps", "fieldsplit")}
+        for key, allowed in choices.items():
+            if getattr(self, key) not in allowed:
+                raise ValueError(f"{key}: expected one of {', '.join(allowed)}, "
+                                 f"got {getattr(self, key)!r}")
+        stabilisations = {"DG": ("upwind", "none"), "CG": ("supg", "none")}[self.stress_family]
+        if self.stabilisation not in stabilisations:
+            raise ValueError(f"stabilisation: expected one of {', '.join(stabilisations)} for "
+                             f"{self.stress_family} stresses, got {self.stabilisation!r}")
+        if self.velocity_degree < 2:
+            raise ValueError("velocity_degree: expected >= 2 (Taylor-Hood)")
+        if self.stress_degree < (0 if self.stress_family == "DG" else 1):
+            raise ValueError(f"stress_degree: too low for {self.stress_family}")
+        if any(len(point) != 2 for point in self.probes):
+            raise ValueError("probes: expected a list of [x, y] points")
+        return self
+
+
+class FEMSection(Section):
+    mesh: MeshSection = Field(default_factory=MeshSection)
+    boundaries: dict[str, BoundarySection] = Field(default_factory=_default_boundaries)
+    fem: DiscretisationSection = Field(default_factory=DiscretisationSection)
+
+
+def _boundary_condition(section: BoundarySection):
+    import ufl
+
+    from ..fem import BoundaryCondition
+
+    velocity = stress = None
+    if section.velocity is not None:
+        components = [Expression.parse(c) for c in section.velocity]
+        velocity = lambda x, t: ufl.as_vector([c.to_ufl(x, t) for c in components])  # noqa: E731
+    if section.stress is not None:
+        xx, xy, yy = (Expression.parse(c) for c in section.stress)
+        stress = lambda x, t, mode: ufl.as_matrix(  # noqa: E731
+            [[xx.to_ufl(x, t), xy.to_ufl(x, t)], [xy.to_ufl(x, t), yy.to_ufl(x, t)]])
+    return BoundaryCondition(section.kind, slip=section.slip, velocity=velocity, stress=stress)
+
+
+def build_problem(config, section: FEMSection, context: RunContext):
+    """The mesh (Gmsh, on the run's communicator) and the FEMProblem of a config."""
+    import logging
+
+    from mpi4py import MPI
+
+    from ..fem import FEMProblem
+    from ..geometry import channel_mesh, read_msh
+
+    comm = context.comm or MPI.COMM_WORLD
+    logging.getLogger().setLevel(logging.WARNING)  # FFCx's JIT compiler logs every build
+    mesh_section = section.mesh
+    if mesh_section.file is not None:
+        mesh, facet_tags, names = read_msh(mesh_section.file, comm)
+    else:
+        mesh, facet_tags, names = channel_mesh(
+            mesh_section.half_width, mesh_section.length, mesh_section.size,
+            mesh_section.wall_size, mesh_section.grading_distance, mesh_section.order, comm)
+    unknown = set(section.boundaries) - set(names)
+    if unknown:
+        raise ValueError(f"boundaries: {sorted(unknown)[0]!r} is not a boundary of the mesh "
+                         f"({', '.join(sorted(names))})")
+    options = section.fem
+    xdmf = str(context.folder / f"{context.name}_fields.xdmf") if options.xdmf else None
+    return FEMProblem(
+        mesh, facet_tags, names, config.material.to_material(), config.growth.expression,
+        {name: _boundary_condition(b) for name, b in section.boundaries.items()},
+        end_time=config.time.end, dt=config.time.dt, scheme=options.scheme,
+        adaptive=options.adaptive, time_tolerance=options.time_tolerance,
+        velocity_degree=options.velocity_degree, stress_degree=options.stress_degree,
+        stress_family=options.stress_family, stabilisation=options.stabilisation,
+        drag=options.drag, linear_solver=options.linear_solver,
+        petsc_options=dict(options.petsc_options),
+        max_newton_iterations=options.max_newton_iterations,
+        probes=[tuple(p) for p in options.probes], xdmf_path=xdmf, xdmf_every=options.xdmf_every)
+
+
+def solve(problem, context: RunContext):
+    """solve_fem with progress; a Newton failure becomes a SceneFailure."""
+    from ..fem import solve_fem
+    from ..outputs import SceneFailure
+
+    try:
+        return solve_fem(problem, lambda t: context.progress(t / problem.end_time))
+    except RuntimeError as err:  # the Newton solver's divergence
+        raise SceneFailure(str(err)) from None
+
+
+def fem_run_result(result, summary: dict[str, Any]) -> RunResult:
+    """FEMResult -> RunResult: every diagnostic as a time series, DOFs in the summary."""
+    series = {"t": result.t, **result.diagnostics}
+    summary = {"dofs": result.dofs,
+               "newton_iterations_mean": float(result.diagnostics["newton_iterations"][1:].mean())
+               if len(result.t) > 1 else 0.0, **summary}
+    return RunResult(series, summary)
