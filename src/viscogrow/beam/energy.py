@@ -55,20 +55,27 @@ class RunningEnergy:
         self.inverse_tau = inverse_tau
         self.time = time
         self.slope = slope
-        self.j1 = j1
-        self.j2 = j2
+        self.history = np.array([j1, j2])  # rows J1, J2
+
+    def _integrands(self, time: float, slope: np.ndarray) -> np.ndarray:
+        """Rows e^{-t} theta' and e^{-2t} theta'^2."""
+        f1 = math.exp(-time) * slope
+        return np.array([f1, f1 * f1])
 
     def advance(self, time: float, slope: np.ndarray) -> None:
         """Update J1, J2 to `time` with the new edge slopes theta'(s, time)."""
         a, w0, w1 = exponential_weights(time - self.time, self.inverse_tau)
-        f1_old, f2_old = math.exp(-self.time) * self.slope, math.exp(-2 * self.time) * self.slope ** 2
-        self.j1 = a * self.j1 + w0 * f1_old + w1 * math.exp(-time) * slope
-        self.j2 = a * self.j2 + w0 * f2_old + w1 * math.exp(-2 * time) * slope ** 2
+        self.history = (a * self.history + w0 * self._integrands(self.time, self.slope)
+                        + w1 * self._integrands(time, slope))
         self.time, self.slope = time, slope
 
-    def jump(self, slope: np.ndarray) -> None:
-        """A snap: theta changes at fixed time; the history integrals do not."""
-        self.slope = slope
+    @property
+    def j1(self) -> np.ndarray:
+        return self.history[0]
+
+    @property
+    def j2(self) -> np.ndarray:
+        return self.history[1]
 
     def value(self) -> float:
         t, inverse_tau = self.time, self.inverse_tau

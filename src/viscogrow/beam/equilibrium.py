@@ -110,14 +110,18 @@ class Equilibrium:
         """Rows of eq. q-balance at the unknowns, then the constraint rows."""
         m = self.grid.size
         theta, reactions = x[:m], x[m:]
+        sin, cos = np.sin(theta), np.cos(theta)
+        gradient = reactions[0] * sin
+        if self.reactions > 1:
+            gradient -= reactions[1] * cos
         out = np.empty_like(x)
         out[:m] = (self.bending * self.grid.second_difference(theta)
-                   - self.load_factor * torque_gradient(theta, reactions) + self.q_known)
+                   - self.load_factor * gradient + self.q_known)
         if self.shift:
             out[:m] -= self.shift * (theta - self.anchor)
-        out[m] = reactions[0] * self.compliance - 1.0 + self.stretch * (self.grid.weights @ np.cos(theta))
+        out[m] = reactions[0] * self.compliance - 1.0 + self.stretch * (self.grid.weights @ cos)
         if self.reactions > 1:
-            out[m + 1] = reactions[1] * self.compliance + self.stretch * (self.grid.weights @ np.sin(theta))
+            out[m + 1] = reactions[1] * self.compliance + self.stretch * (self.grid.weights @ sin)
         return out
 
     def _jacobian_csr_values(self, x: np.ndarray) -> np.ndarray:
@@ -144,12 +148,9 @@ class Equilibrium:
         jac.setValuesCSR(self._indptr, self._indices, self._jacobian_csr_values(x.array_r))
         jac.assemble()
 
-    def solve(self, theta: np.ndarray, reactions: np.ndarray):
-        """Newton (SNES) from (theta, reactions). Returns (converged, theta, reactions, iterations)."""
-        m = self.grid.size
-        self._x.array[:m] = theta
-        self._x.array[m:] = reactions
+    def solve(self, x: np.ndarray):
+        """Newton (SNES) from x = (theta, reactions). Returns (converged, x, iterations)."""
+        self._x.array = x
         self.snes.solve(None, self._x)
         converged = self.snes.getConvergedReason() > 0
-        x = self._x.array_r
-        return converged, x[:m].copy(), x[m:].copy(), self.snes.getIterationNumber()
+        return converged, self._x.array_r.copy(), self.snes.getIterationNumber()

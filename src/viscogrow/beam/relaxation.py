@@ -42,39 +42,40 @@ class RelaxationError(RuntimeError):
     """The fictitious-time flow did not reach a stationary state."""
 
 
-def relax(equilibrium: Equilibrium, theta: np.ndarray, reactions: np.ndarray, drag: float,
-          tolerance: float, max_steps: int, direction: np.ndarray | None = None):
-    """Relax (theta, reactions) to a stationary state, starting KICK along `direction`.
-
-    Returns (theta, reactions, newton_iterations).
+def relax(equilibrium: Equilibrium, x: np.ndarray, drag: float, tolerance: float,
+          max_steps: int, direction: np.ndarray | None = None):
+    """Relax x = (theta, reactions) to a stationary state, starting KICK along `direction`
+    (a change of theta). Returns (x, newton_iterations).
     """
+    m = equilibrium.grid.size
+    x = x.copy()
     if direction is not None and np.any(direction):
-        theta = theta + KICK * direction / np.max(np.abs(direction))
+        x[:m] += KICK * direction / np.max(np.abs(direction))
     pseudo_step = 1e-3 * drag
     iterations = 0
     residual = previous_residual = math.inf
     try:
         for _ in range(max_steps):
             equilibrium.shift = drag / pseudo_step
-            equilibrium.anchor = theta
-            converged, new_theta, new_reactions, its = equilibrium.solve(theta, reactions)
+            equilibrium.anchor = x[:m]
+            converged, new_x, its = equilibrium.solve(x)
             iterations += its
-            motion = float(np.max(np.abs(new_theta - theta))) if converged else math.inf
+            motion = float(np.max(np.abs(new_x[:m] - x[:m]))) if converged else math.inf
             if motion > 2.0 * MOTION_PER_STEP:
                 # no solution near the anchor, or Newton jumped to a far root of the
                 # pseudo-step: a shorter step keeps the relaxation on the flow's path
                 pseudo_step /= 4.0
                 continue
-            theta, reactions = new_theta, new_reactions
+            x = new_x
             equilibrium.shift = 0.0
-            residual = np.linalg.norm(equilibrium.residual(np.concatenate([theta, reactions])))
+            residual = np.linalg.norm(equilibrium.residual(x))
             settling = residual < previous_residual  # not still accelerating out of the fold
             previous_residual = residual
             if settling and residual < 1e3 * tolerance and motion < MOTION_PER_STEP:
-                converged, final_theta, final_reactions, its = equilibrium.solve(theta, reactions)
+                converged, final_x, its = equilibrium.solve(x)
                 iterations += its
-                if converged and np.max(np.abs(final_theta - theta)) < MOTION_PER_STEP:
-                    return final_theta, final_reactions, iterations
+                if converged and np.max(np.abs(final_x[:m] - x[:m])) < MOTION_PER_STEP:
+                    return final_x, iterations
             pseudo_step *= min(4.0, MOTION_PER_STEP / max(motion, 1e-12))
         raise RelaxationError(f"no stationary state after {max_steps} pseudo-time steps "
                               f"(last residual {residual:.3g})")

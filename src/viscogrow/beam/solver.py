@@ -88,8 +88,7 @@ class _Checkpoint:
     """An accepted state to roll back to (arrays are never modified in place)."""
 
     t: float
-    theta: np.ndarray
-    reactions: np.ndarray
+    x: np.ndarray
     q: np.ndarray
     branch: tuple
     energy: tuple
@@ -148,22 +147,27 @@ class _Run:
         self._set_level(t0, 1.0, q)
         reactions = np.zeros(self.equilibrium.reactions)
         reactions[0] = load
-        converged, theta, reactions, its = self.equilibrium.solve(theta, reactions)
+        converged, x, its = self.equilibrium.solve(np.concatenate([theta, reactions]))
         if not converged:
             # a spring softer than ~pi^2 I / (L0^3 g t0) lets the beam stay straight at t0
             raise BeamSolverError(f"seed_time: no buckled state at t0 = {self.params.seed_time}; "
                                   f"raise seed_time or spring_constant", None)
         self.newton_iterations += its
-        self.t, self.theta, self.reactions = t0, theta, reactions
-        self.q = q
-        self.gradient = torque_gradient(theta, reactions)
-        # (t, theta, reactions) of the last states on the current branch, for the predictor
-        self.branch = deque([(t0, theta, reactions)], maxlen=3)
+        self.t, self.q = t0, q
+        self._set_state(x)
+        # (t, x) of the last states on the current branch, for the predictor
+        self.branch = deque([(t0, x)], maxlen=3)
         j1, j2 = seed.history_integrals(t0, self.inverse_tau)
         shape_slopes = self._slopes(shape)
-        self.energy = RunningEnergy(self.grid.h, self.inverse_tau, t0, self._slopes(theta),
+        self.energy = RunningEnergy(self.grid.h, self.inverse_tau, t0, self._slopes(self.theta),
                                     j1 * shape_slopes, j2 * shape_slopes ** 2)
         self._store()
+
+    def _set_state(self, x: np.ndarray) -> None:
+        """x = (theta, reactions), never modified in place afterwards."""
+        self.x = x
+        self.theta, self.reactions = x[:self.grid.size], x[self.grid.size:]
+        self.gradient = torque_gradient(self.theta, self.reactions)
 
     # -- one step ------------------------------------------------------------
     def _split(self, t_new: float):
@@ -172,42 +176,47 @@ class _Run:
         self._set_level(t_new, 1.0 + c, q_known)
         return c, q_known
 
-    def _predict(self, t_new: float):
-        """Lagrange extrapolation of (theta, reactions) through the branch's last states."""
-        times = [state[0] for state in self.branch]
-        weights = [math.prod((t_new - tj) / (ti - tj) for tj in times if tj != ti) for ti in times]
-        theta = sum(w * state[1] for w, state in zip(weights, self.branch))
-        reactions = sum(w * state[2] for w, state in zip(weights, self.branch))
-        return theta, reactions
+    def _predict(self, t_new: float) -> np.ndarray:
+        """Lagrange extrapolation of x through the branch's last (up to three) states."""
+        if len(self.branch) == 1:
+            return self.branch[0][1]
+        if len(self.branch) == 2:
+            (t0, x0), (t1, x1) = self.branch
+            return x1 + (t_new - t1) / (t1 - t0) * (x1 - x0)
+        (t0, x0), (t1, x1), (t2, x2) = self.branch
+        w0 = (t_new - t1) * (t_new - t2) / ((t0 - t1) * (t0 - t2))
+        w1 = (t_new - t0) * (t_new - t2) / ((t1 - t0) * (t1 - t2))
+        return w0 * x0 + w1 * x1 + (1.0 - w0 - w1) * x2
 
     def _attempt(self, t_new: float):
-        """Try the step to t_new; returns (ok, theta, reactions, c, q_known)."""
+        """Try the step to t_new; returns (ok, x, c, q_known)."""
         c, q_known = self._split(t_new)
-        guess_theta, guess_reactions = self._predict(t_new)
-        converged, theta, reactions, its = self.equilibrium.solve(guess_theta, guess_reactions)
+        guess = self._predict(t_new)
+        converged, x, its = self.equilibrium.solve(guess)
         self.newton_iterations += its
-        ok = converged and np.max(np.abs(theta - guess_theta)) <= self.params.jump_threshold
-        return ok, theta, reactions, c, q_known
+        m = self.grid.size
+        ok = converged and np.max(np.abs(x[:m] - guess[:m])) <= self.params.jump_threshold
+        return ok, x, c, q_known
 
-    def _accept(self, t_new, theta, reactions, c, q_known, snapped: bool) -> None:
+    def _accept(self, t_new, x, c, q_known, snapped: bool) -> None:
         if snapped:
             self.branch.clear()
-        self.branch.append((t_new, theta, reactions))
+        self.branch.append((t_new, x))
         self.t = t_new
-        self.theta, self.reactions = theta, reactions
-        self.gradient = torque_gradient(theta, reactions)
+        self._set_state(x)
         self.q = self.q_evolution.new_q(c, q_known, self.gradient)
-        self.energy.advance(self.t, self._slopes(theta))
+        self.energy.advance(self.t, self._slopes(self.theta))
         self.steps += 1
 
-    def _local_error(self, t_new, theta, reactions, c, q_known) -> float:
+    def _local_error(self, t_new, x, c, q_known) -> float:
         """dt/2 |f_{n+1} - f_n|_inf / (tolerance (1 + |q_{n+1}|_inf)).
 
         The local error of the first-order schemes, and the difference between
         the trapezoidal and the explicit-Euler step: an embedded pair, whose
         estimate is conservative for the trapezoidal rule.
         """
-        gradient = torque_gradient(theta, reactions)
+        m = self.grid.size
+        gradient = torque_gradient(x[:m], x[m:])
         q_new = self.q_evolution.new_q(c, q_known, gradient)
         change = self.q_evolution.rate(q_new, gradient) - self.q_evolution.rate(self.q, self.gradient)
         scale = self.params.tolerance * (1.0 + float(np.max(np.abs(q_new))))
@@ -254,8 +263,8 @@ class _Run:
     def _checkpoint(self, grid_index: int) -> None:
         energy = self.energy
         self.checkpoints.append(_Checkpoint(
-            self.t, self.theta, self.reactions, self.q, tuple(self.branch),
-            (energy.time, energy.slope, energy.j1, energy.j2), len(self.series["t"]), grid_index))
+            self.t, self.x, self.q, tuple(self.branch),
+            (energy.time, energy.slope, energy.history), len(self.series["t"]), grid_index))
         while len(self.checkpoints) > 1 and self.checkpoints[1].t <= self.t - FOLD_APPROACH:
             self.checkpoints.popleft()
 
@@ -263,11 +272,11 @@ class _Run:
         """Back to the oldest checkpoint (FOLD_APPROACH before now, or the last snap)."""
         point = self.checkpoints[0]
         self.checkpoints.clear()
-        self.t, self.theta, self.reactions, self.q = point.t, point.theta, point.reactions, point.q
-        self.gradient = torque_gradient(self.theta, self.reactions)
+        self.t, self.q = point.t, point.q
+        self._set_state(point.x)
         self.branch = deque(point.branch, maxlen=3)
         energy = self.energy
-        energy.time, energy.slope, energy.j1, energy.j2 = point.energy
+        energy.time, energy.slope, energy.history = point.energy
         for values in self.series.values():
             del values[point.stored:]
         return point.grid_index
@@ -291,18 +300,18 @@ class _Run:
                 target = times[grid_index]
                 t_new = target if self.t + step_cap > target - 1e-9 * dt else self.t + step_cap
             step = t_new - self.t
-            ok, theta, reactions, c, q_known = self._attempt(t_new)
+            ok, x, c, q_known = self._attempt(t_new)
             if ok and p.adaptive:
-                error = self._local_error(t_new, theta, reactions, c, q_known)
+                error = self._local_error(t_new, x, c, q_known)
                 growth = 2.0 if error == 0 else min(2.0, max(0.2, 0.9 / math.sqrt(error)))
                 if error > 1.0:
                     self.rejected += 1
                     trial = step * growth
                     continue
-                self._accept(t_new, theta, reactions, c, q_known, snapped=False)
+                self._accept(t_new, x, c, q_known, snapped=False)
                 trial = min(self.max_step, step * growth)
             elif ok:
-                self._accept(t_new, theta, reactions, c, q_known, snapped=False)
+                self._accept(t_new, x, c, q_known, snapped=False)
                 trial = min(2.0 * step, dt)
             elif step > self.snap_tolerance:
                 self.rejected += 1
@@ -337,11 +346,11 @@ class _Run:
         self.relaxations += 1
         before = self.grid.full(self.theta)
         c, q_known = self._split(t_new)
-        direction = self.theta - self.branch[-2][1] if len(self.branch) > 1 else None
+        m = self.grid.size
+        direction = self.theta - self.branch[-2][1][:m] if len(self.branch) > 1 else None
         try:
-            theta, reactions, its = relax(self.equilibrium, self.theta, self.reactions,
-                                          p.relaxation_drag, p.newton_tolerance,
-                                          p.max_relaxation_steps, direction)
+            x, its = relax(self.equilibrium, self.x, p.relaxation_drag, p.newton_tolerance,
+                           p.max_relaxation_steps, direction)
         except RelaxationError as error:
             if self.series["t"][-1] != self.t:
                 self._store()
@@ -349,10 +358,10 @@ class _Run:
                 f"snap relaxation at t = {t_new / p.growth_rate:.6g} failed: {error}; "
                 f"the result holds the last good state", self.result(complete=False)) from error
         self.newton_iterations += its
-        moved = np.max(np.abs(theta - self.theta)) > p.jump_threshold
+        moved = np.max(np.abs(x[:m] - self.theta)) > p.jump_threshold
         if moved and self.series["t"][-1] != self.t:
             self._store()  # the profile just before the snap
-        self._accept(t_new, theta, reactions, c, q_known, snapped=True)
+        self._accept(t_new, x, c, q_known, snapped=True)
         if moved:
             after = self.grid.full(self.theta)
             self.snaps["t"].append(self.t)
