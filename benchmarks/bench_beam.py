@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import math
 import multiprocessing
+import os
 import sys
 import time
 from pathlib import Path
@@ -119,6 +120,7 @@ def timed_sweep(runs, processes):
 
 def speed_table(values, baseline_values, processes):
     print("\n1. Speed: Fig. 1 sweep, N = 80, dt = 1e-3, T = 5/g, explicit Euler, energy included")
+    load_before = os.getloadavg()[0]  # other jobs on the machine slow every number below
     results, ours = timed_sweep([params(v) for v in values], processes)
     _, ours_serial = timed_sweep([params(v) for v in values], 1)
     _, ours_subset = timed_sweep([params(v) for v in baseline_values], processes)
@@ -136,7 +138,8 @@ def speed_table(values, baseline_values, processes):
         print(f"{v:7g} {r.n_snaps:8d} {dense_columns} {r.steps:6d} {r.newton_iterations:7d} "
               f"{r.relaxations:5d}")
     print(f"wall, {len(values)} runs: solve_beam_sweep {ours:.2f} s on {processes} processes "
-          f"({ours_serial:.2f} s on 1)")
+          f"({ours_serial:.2f} s on 1); load average before/after "
+          f"{load_before:.1f}/{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"wall, the {len(baseline_values)} runs g tau = {baseline_values}: solve_beam_sweep "
           f"{ours_subset:.2f} s, dense SciPy baseline {dense:.1f} s, both on {processes} processes; "
           f"ratio {dense / ours_subset:.0f}")
@@ -177,7 +180,7 @@ def space_table(values, processes):
 
 
 def time_table(values, processes):
-    print("\n3. Time: N = 80, vs trapezoid at dt = 2.5e-4")
+    print("\n3. Time: N = 80, vs trapezoid at dt = 2.5e-4 (floor ~1e-7: the snap-time tolerance)")
     steps = [4e-3, 2e-3, 1e-3, 5e-4]
     schemes = ["euler", "trapezoid"]
     runs = []
