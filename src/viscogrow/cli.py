@@ -1,6 +1,6 @@
 """Command line: argument parsing only; the work is in config, study and scenes.
 
-    viscogrow run [CONFIG] [--set key.path=value ...] [--out DIR] [--overwrite] [--jobs N]
+    viscogrow run [CONFIG] [--set key.path=value ...] [--out DIR] [--overwrite | --resume] [--jobs N]
     viscogrow validate CONFIG [--set ...]
     viscogrow list
     viscogrow info
@@ -55,6 +55,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="override a config value, e.g. --set growth.rate=0.9")
     run.add_argument("--out", help="output folder (default: output.dir of the study)")
     run.add_argument("--overwrite", action="store_true", help="replace existing results in the folder")
+    run.add_argument("--resume", action="store_true",
+                     help="finish an interrupted study in its folder: keep its complete runs")
     run.add_argument("--jobs", type=int, default=1, metavar="N",
                      help="worker processes for the runs of a mesh-free sweep (serial runs only)")
     validate = commands.add_parser("validate", help="check a study without running it")
@@ -108,7 +110,8 @@ def main(argv: list[str] | None = None) -> int:
             if args.jobs < 1:
                 raise ConfigError("--jobs", "", f"expected an integer >= 1, got {args.jobs}")
             study = load_study(_resolve(args.config), args.set)
-            return run_study(study, args.out, args.overwrite, jobs=args.jobs).exit_code
+            return run_study(study, args.out, args.overwrite, jobs=args.jobs,
+                             resume=args.resume).exit_code
     except ConfigError as err:
         print(f"viscogrow: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT

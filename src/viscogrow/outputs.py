@@ -105,18 +105,22 @@ def sweep_summary(runs: list[tuple[dict, RunResult]]) -> dict[str, np.ndarray]:
 
 
 class ResultsFile:
-    """In-memory results of a study, snapshotted atomically to ``path``."""
+    """In-memory results of a study, by run index, snapshotted atomically to ``path``."""
 
     def __init__(self, path: Path, attrs: dict[str, Any]):
         self.path = Path(path)
         self.attrs = dict(attrs)
-        self.runs: list[tuple[dict, RunResult]] = []
+        self.runs: dict[int, tuple[dict, RunResult]] = {}
         self.started = time.time()
         self.attrs.setdefault("start_time", time.strftime("%Y-%m-%dT%H:%M:%S%z"))
         self.attrs["status"] = STATUS_INCOMPLETE
 
-    def add(self, swept: dict, result: RunResult) -> None:
-        self.runs.append((swept, result))
+    def add(self, index: int, swept: dict, result: RunResult) -> None:
+        self.runs[index] = (swept, result)
+
+    @property
+    def ordered(self) -> list[tuple[dict, RunResult]]:
+        return [self.runs[k] for k in sorted(self.runs)]
 
     def write(self, status: str = STATUS_INCOMPLETE, sweep: bool = False) -> None:
         """Snapshot everything so far. ``sweep`` selects the /runs/<k> layout."""
@@ -130,19 +134,56 @@ class ResultsFile:
                 h5.attrs[name] = _attribute(value)
             if sweep:
                 runs = h5.create_group("runs")
-                for index, (swept, result) in enumerate(self.runs):
+                for index in sorted(self.runs):
+                    swept, result = self.runs[index]
                     group = runs.create_group(str(index))
                     for key, value in swept.items():
                         group.attrs[key] = _attribute(value)
                     _write_run(group, result)
                 summary = h5.create_group("summary")
-                for name, values in sweep_summary(self.runs).items():
+                table = sweep_summary(self.ordered)
+                if table:
+                    table["run"] = np.array(sorted(self.runs))
+                for name, values in table.items():
                     summary.create_dataset(name, data=values)
             elif self.runs:
                 _write_run(h5, self.runs[0][1])
             h5.flush()
             os.fsync(h5.id.get_vfd_handle())
         os.replace(temporary, self.path)
+
+
+def _read_run(group: h5py.Group, swept_keys: list[str]) -> RunResult:
+    result = RunResult(status=str(group.attrs.get("status", STATUS_INCOMPLETE)))
+    for name, item in group.items():
+        if name in ("runs",) or not isinstance(item, h5py.Group):
+            continue
+        arrays = {key: data[()] for key, data in item.items()}
+        if name == "timeseries":
+            result.timeseries = arrays
+        elif name == "summary":
+            result.summary = arrays
+        else:
+            result.groups[name] = arrays
+    result.attrs = {k: v for k, v in group.attrs.items() if k not in swept_keys and k != "status"}
+    return result
+
+
+def read_finished_runs(path: Path, swept_keys: list[str]) -> tuple[dict, dict[int, tuple[dict, RunResult]]]:
+    """(root attributes, {index: (swept values, RunResult)}) of the complete runs of an
+    existing results.h5, to resume a study from."""
+    with h5py.File(path, "r") as h5:
+        attrs = dict(h5.attrs)
+        if "runs" not in h5:
+            single = _read_run(h5, [])
+            return attrs, ({0: ({}, single)} if attrs.get("status") == STATUS_COMPLETE else {})
+        finished = {}
+        for key, group in h5["runs"].items():
+            result = _read_run(group, swept_keys)
+            if result.status == STATUS_COMPLETE:
+                swept = {k: group.attrs[k] for k in swept_keys if k in group.attrs}
+                finished[int(key)] = (swept, result)
+        return attrs, finished
 
 
 def read_timeseries(path: Path, run: int | None = None) -> dict[str, np.ndarray]:
@@ -179,3 +220,13 @@ def weissenberg_label(swept: dict, config) -> str:
     if growth.is_constant and len(config.material.to_material().modes) == 1:
         return f"gτ = {mode.weissenberg(growth.value()):g}"
     return ", ".join(f"{k}={v}" for k, v in swept.items()) or "run"
+
+
+def finish_legend(axes, limit: int = 17) -> None:
+    """A legend when it stays readable (at most ``limit`` entries, e.g. a 17-point g tau sweep), else a count."""
+    handles, labels = axes.get_legend_handles_labels()
+    if len(labels) <= limit:
+        if labels:
+            axes.legend(fontsize=7)
+    else:
+        axes.text(0.02, 0.98, f"{len(labels)} runs", transform=axes.transAxes, va="top", fontsize=7)

@@ -29,7 +29,7 @@ from pathlib import Path
 from . import __version__
 from .config import ConfigError, Study
 from .outputs import (STATUS_COMPLETE, STATUS_FAILED, STATUS_INCOMPLETE, ResultsFile,
-                      RunContext, RunResult, SceneFailure)
+                      RunContext, RunResult, SceneFailure, read_finished_runs)
 from .progress import Progress
 
 RESULTS_NAME, CONFIG_NAME = "results.h5", "config.yaml"
@@ -53,14 +53,23 @@ def _world():
     return MPI.COMM_WORLD
 
 
-def output_folder(study: Study, out: str | None, overwrite: bool) -> Path:
-    """The run's folder; ConfigError if it holds results and ``overwrite`` is off,
-    or if it cannot be created. Only creates the folder (when missing)."""
+def output_folder(study: Study, out: str | None, overwrite: bool, resume: bool = False) -> Path:
+    """The run's folder; ConfigError if it holds results and neither ``overwrite`` nor
+    ``resume`` is set, if ``resume`` finds nothing to resume, or if it cannot be
+    created. Only creates the folder (when missing)."""
     folder = Path(out or study.config.output.dir or f"results/{study.config.scene}")
     key = "--out" if out else "output.dir"
-    if (folder / RESULTS_NAME).exists() and not overwrite:
-        raise ConfigError(study.source, key, f"{folder / RESULTS_NAME} already exists; "
-                          "pass --overwrite to replace it or --out for another folder")
+    results = folder / RESULTS_NAME
+    if resume:
+        if not results.exists():
+            raise ConfigError(study.source, "--resume", f"no {results} to resume")
+        previous = (folder / CONFIG_NAME).read_text() if (folder / CONFIG_NAME).exists() else ""
+        if previous.splitlines()[1:] != _config_text(study).splitlines()[1:]:
+            raise ConfigError(study.source, "--resume", f"the study differs from the one in "
+                              f"{folder / CONFIG_NAME}; resume it with the same config and --set")
+    elif results.exists() and not overwrite:
+        raise ConfigError(study.source, key, f"{results} already exists; pass --overwrite to "
+                          "replace it, --resume to finish it, or --out for another folder")
     if folder.exists() and not folder.is_dir():
         raise ConfigError(study.source, key, f"{folder} exists and is not a folder")
     try:
@@ -127,24 +136,51 @@ def _pool_run(job: tuple[str, tuple[str, ...], int, Path]) -> tuple[RunResult, s
     return _run_one(study, index, None, Progress(1, rank=1), folder)
 
 
-def _pooled_runs(study: Study, jobs: int, folder: Path):
+def _pooled_runs(study: Study, pending: list[int], jobs: int, folder: Path):
     """(index, result, failure) in order, from ``jobs`` spawned worker processes."""
     import multiprocessing
 
-    tasks = [(study.source, study.overrides, index, folder) for index in range(len(study.runs))]
+    tasks = [(study.source, study.overrides, index, folder) for index in pending]
     with multiprocessing.get_context("spawn").Pool(min(jobs, len(tasks))) as pool:
-        for index, (result, failure) in enumerate(pool.imap(_pool_run, tasks)):
+        for index, (result, failure) in zip(pending, pool.imap(_pool_run, tasks)):
             yield index, result, failure
 
 
+def _spread_runs(study: Study, pending: list[int], world, progress: Progress, folder: Path):
+    """(index, result, failure) from one rank per run, round-robin; the results of
+    each round are gathered on rank 0 (other ranks yield nothing)."""
+    from mpi4py import MPI
+
+    for first in range(0, len(pending), world.size):
+        chunk = pending[first:first + world.size]
+        mine = (_run_one(study, chunk[world.rank], MPI.COMM_SELF, progress, folder)
+                if world.rank < len(chunk) else None)
+        gathered = world.gather(mine, root=0)
+        if world.rank == 0:
+            for index, (result, failure) in zip(chunk, gathered):
+                yield index, result, failure
+
+
+def _finished_runs(study: Study, folder: Path) -> dict[int, tuple[dict, RunResult]]:
+    """The complete runs of an interrupted study whose swept values still match."""
+    _, finished = read_finished_runs(folder / RESULTS_NAME, study.swept_keys)
+    matching = {}
+    for index, (swept, result) in finished.items():
+        if index < len(study.runs) and all(
+                str(swept.get(k)) == str(v) or swept.get(k) == v
+                for k, v in study.runs[index].swept.items()):
+            matching[index] = (study.runs[index].swept, result)
+    return matching
+
+
 def run_study(study: Study, out: str | None = None, overwrite: bool = False,
-              log=sys.stdout, jobs: int = 1) -> Outcome:
+              log=sys.stdout, jobs: int = 1, resume: bool = False) -> Outcome:
     world = _world()
     rank, size = (world.rank, world.size) if world is not None else (0, 1)
     folder = None
     if rank == 0:
         try:
-            folder = output_folder(study, out, overwrite)
+            folder = output_folder(study, out, overwrite, resume)
         except ConfigError as err:
             folder = err
     if world is not None and size > 1:
@@ -155,37 +191,46 @@ def run_study(study: Study, out: str | None = None, overwrite: bool = False,
     sweep = bool(study.swept_keys)
     results = None
     attrs = provenance(study, size)  # on every rank: importing PETSc is collective
+    finished = {}
     if rank == 0:
-        (folder / CONFIG_NAME).write_text(_config_text(study))
+        if resume:
+            finished = _finished_runs(study, folder)
+            attrs["resumed_with_finished_runs"] = len(finished)
+        else:
+            (folder / CONFIG_NAME).write_text(_config_text(study))
         results = ResultsFile(folder / RESULTS_NAME, attrs)
+        for index, (swept, result) in finished.items():
+            results.add(index, swept, result)
         results.write(STATUS_INCOMPLETE, sweep=sweep)
+    if world is not None and size > 1:
+        finished = world.bcast(sorted(finished), root=0)
+    pending = [index for index in range(len(study.runs)) if index not in finished]
     progress = Progress(len(study.runs), rank=rank)
     failures: list[str] = []
     started = time.time()
     try:
         runs_parallel = study.scene.parallel(study.model) == "runs"
+        pooled = runs_parallel and size == 1 and jobs > 1 and len(pending) > 1
         if runs_parallel and size > 1:
-            _spread_runs(study, world, progress, results, failures, sweep, folder)
+            outcomes = _spread_runs(study, pending, world, progress, folder)
+        elif pooled:
+            outcomes = _pooled_runs(study, pending, jobs, folder)
         else:
-            pooled = runs_parallel and jobs > 1 and len(study.runs) > 1
-            if pooled:
-                outcomes = _pooled_runs(study, jobs, folder)
-            else:
-                outcomes = ((index, *_run_one(study, index, world, progress, folder))
-                            for index in range(len(study.runs)))
-            for index, result, failure in outcomes:
-                run = study.runs[index]
-                if pooled:  # workers do not draw: count finished runs
-                    progress.start_run(index, _label(run.swept))
-                    progress(1.0)
-                if rank == 0:
-                    results.add(run.swept, result)
-                    results.write(STATUS_INCOMPLETE, sweep=sweep)
-                    if failure:
-                        failures.append(f"run {index} ({_label(run.swept) or 'single'}): {failure}")
+            outcomes = ((index, *_run_one(study, index, world, progress, folder))
+                        for index in pending)
+        for index, result, failure in outcomes:
+            run = study.runs[index]
+            if pooled:  # workers do not draw: count finished runs
+                progress.start_run(index, _label(run.swept))
+                progress(1.0)
+            if rank == 0:
+                results.add(index, run.swept, result)
+                results.write(STATUS_INCOMPLETE, sweep=sweep)
+                if failure:
+                    failures.append(f"run {index} ({_label(run.swept) or 'single'}): {failure}")
         progress.close()
         if rank == 0 and study.config.output.figures:
-            study.scene.figures(study, results.runs, folder)
+            study.scene.figures(study, results.ordered, folder)
     except BaseException:
         progress.close()
         if rank == 0 and results is not None:
@@ -194,34 +239,13 @@ def run_study(study: Study, out: str | None = None, overwrite: bool = False,
         raise
     if rank == 0:
         results.write(STATUS_FAILED if failures else STATUS_COMPLETE, sweep=sweep)
-        print(f"viscogrow: {len(study.runs)} run(s) of scene {study.config.scene!r} "
-              f"({study.model}) in {time.time() - started:.1f} s -> {folder / RESULTS_NAME}",
-              file=log)
+        skipped = f", {len(finished)} already finished" if finished else ""
+        print(f"viscogrow: {len(pending)} run(s) of scene {study.config.scene!r} "
+              f"({study.model}){skipped} in {time.time() - started:.1f} s -> "
+              f"{folder / RESULTS_NAME}", file=log)
         for failure in failures:
             print(f"viscogrow: failed: {failure}", file=sys.stderr)
     return Outcome(folder, failures)
-
-
-def _spread_runs(study, world, progress, results, failures, sweep, folder) -> None:
-    """Round-robin over ranks, one rank per run; rank 0 gathers after each round."""
-    from mpi4py import MPI
-
-    single = MPI.COMM_SELF
-    size = world.size
-    for first in range(0, len(study.runs), size):
-        index = first + world.rank
-        mine = _run_one(study, index, single, progress, folder) if index < len(study.runs) else None
-        gathered = world.gather(mine, root=0)
-        if world.rank == 0:
-            for offset, item in enumerate(gathered):
-                if item is None:
-                    continue
-                result, failure = item
-                run = study.runs[first + offset]
-                results.add(run.swept, result)
-                if failure:
-                    failures.append(f"run {first + offset} ({_label(run.swept)}): {failure}")
-            results.write(STATUS_INCOMPLETE, sweep=sweep)
 
 
 def _config_text(study: Study) -> str:

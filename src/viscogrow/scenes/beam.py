@@ -20,7 +20,8 @@ from typing import Optional
 import numpy as np
 
 from ..config import PositiveNumber, Section as _Base
-from ..outputs import RunContext, RunResult, SceneFailure, new_figure, save_figure, weissenberg_label
+from ..outputs import (RunContext, RunResult, SceneFailure, finish_legend, new_figure,
+                       save_figure, weissenberg_label)
 
 NAME = "beam"
 DESCRIPTION = "pinned growing beam: snaps and a tip-angle staircase at g*tau ~ 1 (Fig. 1)"
@@ -186,9 +187,9 @@ def _figures_full(study, runs, folder) -> None:
                 tip.axvline(math.exp(g * t_snap), color=line.get_color(), lw=0.5, alpha=0.5)
         energy.plot(series["t"] * g, series["energy"], label=label, color=line.get_color())
     tip.set(xlabel="L / L0", ylabel="tip angle θ(L0, t) [deg]", title="(b) tip angle, snaps marked")
-    tip.legend(fontsize=7)
+    finish_legend(tip)
     energy.set(xlabel="g t", ylabel="E(t)", title="(e) effective energy")
-    energy.legend(fontsize=7)
+    finish_legend(energy)
 
     _snap_shapes(shape, runs)
     points = sorted((r.summary["weissenberg"], r.summary["n_snaps"], r.summary["energy_final"])
@@ -241,6 +242,6 @@ def _figures_small_angle(study, runs, folder) -> None:
         load.plot(series["t"], -series["load_elastic_limit"], "k--", label="Euler load (elastic)")
     amplitude.set(xlabel="L / L0", ylabel="A = 2√(1 − e^{−gt})", title="small-angle shape (any gτ)")
     load.set(xlabel="t", ylabel="−F (compression)", yscale="log", title="small-angle load")
-    amplitude.legend(fontsize=7)
-    load.legend(fontsize=7)
+    finish_legend(amplitude)
+    finish_legend(load)
     save_figure(fig, folder / "small_angle.png")

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from ..outputs import RunContext, RunResult, new_figure, save_figure, weissenberg_label
+from ..outputs import RunContext, RunResult, finish_legend, new_figure, save_figure, weissenberg_label
 from .fem_study import FEMSection, build_problem, fem_run_result, solve
 
 NAME = "channel"
@@ -187,7 +187,7 @@ def figures(study, runs, folder) -> None:
                         "o", ms=3, mfc="none", color=line.get_color())
     curves.set(xlabel="t", ylabel="−σ_xx (wall compression)", yscale="log",
                title=f"channel: σ_xx(t), lines {study.model}, circles closed form")
-    curves.legend(fontsize=7)
+    finish_legend(curves)
     save_figure(fig, folder / "sigma_xx.png")
 
     points = [(r.summary["weissenberg"], r) for _, r in runs
@@ -208,12 +208,12 @@ def figures(study, runs, folder) -> None:
     stationary.axvline(1.0, color="grey", ls=":")
     stationary.set(xlabel="gτ", ylabel="−σ_xx stationary / μ", yscale="log",
                    title="bounded below gτ = 1")
-    stationary.legend(fontsize=7)
+    finish_legend(stationary)
     above = [(w, r.summary["growth_exponent_measured"] * tau) for w, r in points if w > 1]
     grid = np.linspace(1.0, max([w for w, _ in points] + [2.0]), 50)
     exponent.plot(grid, grid - 1.0, "k-", label="(gτ − 1)/τ")
     if above:
         exponent.plot(*zip(*above), "o", label="ODE, late-time slope")
     exponent.set(xlabel="gτ", ylabel="growth exponent × τ", title="exponential above gτ = 1")
-    exponent.legend(fontsize=7)
+    finish_legend(exponent)
     save_figure(fig, folder / "transition.png")

@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from ..config import NonNegativeNumber, PositiveNumber, Section as _Base
-from ..outputs import RunContext, RunResult, new_figure, save_figure
+from ..outputs import RunContext, RunResult, finish_legend, new_figure, save_figure
 
 NAME = "darcy"
 DESCRIPTION = "Navier-slip pore: growing Stokes permeability = k0; paper's first-order g*tau rise"
@@ -115,5 +115,5 @@ def figures(study, runs, folder) -> None:
     transverse.set(xlabel="x", ylabel="v_x(x)", title="inflow from the walls, v_x = g h(x)")
     ratio.set(xlabel="gτ", ylabel="k / k0", title="pore permeability")
     for axes in (axial, transverse, ratio):
-        axes.legend(fontsize=7)
+        finish_legend(axes)
     save_figure(fig, folder / "permeability.png")

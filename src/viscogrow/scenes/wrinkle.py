@@ -15,7 +15,7 @@ from typing import Optional
 import numpy as np
 
 from ..config import PositiveNumber, Section as _Base
-from ..outputs import RunContext, RunResult, new_figure, save_figure, weissenberg_label
+from ..outputs import RunContext, RunResult, finish_legend, new_figure, save_figure, weissenberg_label
 
 NAME = "wrinkle"
 DESCRIPTION = "layer between frictionless walls: wrinkle amplitude peaks at g*tau ~ 1"
@@ -82,7 +82,7 @@ def figures(study, runs, folder) -> None:
         if "weissenberg" in result.summary:
             points.append((result.summary["weissenberg"], result.summary["max_amplitude"]))
     curves.set(xlabel="g t", ylabel="Y_k(t) / Y_k(0)", title="wrinkle amplitude")
-    curves.legend(fontsize=7)
+    finish_legend(curves)
     if points:
         points.sort()
         peaks.plot(*zip(*points), "o-")
