@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -32,6 +32,10 @@ class BeamResult:
 
     theta is given at all N nodes s of the whole beam even when the
     antisymmetric half was solved (``symmetry`` says which).
+
+    Cost: steps (accepted, including sub-steps at folds and re-approaches),
+    rejected_steps, relaxations (snaps and false alarms), newton_iterations.
+    complete is False for the last good state of a failed run.
     """
 
     parameters: BeamParameters
@@ -54,7 +58,6 @@ class BeamResult:
     rejected_steps: int = 0
     relaxations: int = 0
     complete: bool = True
-    notes: dict = field(default_factory=dict)
 
     @property
     def n_snaps(self) -> int:
