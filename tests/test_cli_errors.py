@@ -48,6 +48,11 @@ CORPUS = [
     ("beam-zero-growth", "scene: beam\ngrowth: {rate: 0}\n", [], "growth.rate: the beam needs a uniform growth rate > 0"),
     ("wrinkle-bad-drag", "scene: wrinkle\nwrinkle: {drag: -1}\n", [], "wrinkle.drag: expected a number > 0"),
     ("unknown-option", None, ["--bogus"], "unrecognized arguments: --bogus"),
+    ("bad-jobs", "scene: channel\n", ["--jobs", "0"], "--jobs: expected an integer >= 1"),
+    ("resume-nothing", "scene: channel\n", ["--resume"], "--resume: no"),
+    ("fem-unknown-boundary", "scene: channel\nmodel: fem\nchannel: {boundaries: {wal: {kind: no_slip}}}\n", [], "channel.boundaries.wal: not a boundary"),
+    ("fem-bad-kind", "scene: channel\nmodel: fem\nchannel: {boundaries: {top: {kind: sticky}}}\n", [], "expected one of frictionless"),
+    ("fem-bad-scheme", "scene: channel\nmodel: fem\nchannel: {fem: {scheme: rk4}}\n", [], "scheme: expected one of euler, bdf2"),
 ]
 
 

@@ -108,3 +108,66 @@ def test_sweep_under_mpirun_matches_serial(cli, tmp_path):
         for name in a["summary"]:
             np.testing.assert_allclose(b["summary"][name][()], a["summary"][name][()],
                                        rtol=1e-12, err_msg=name)
+
+
+def test_sigkill_then_resume_keeps_finished_runs(tmp_path):
+    """Kill a sweep, --resume it: the finished runs are kept (not recomputed) and the
+    completed file equals an uninterrupted run."""
+    study = tmp_path / "sweep.yaml"
+    study.write_text(CHANNEL + "sweep: {growth.rate: {start: 0.05, stop: 0.95, num: 24}}\n")
+    out = tmp_path / "out"
+    env = {**os.environ, **MPI_ENV, "PYTHONPATH": str(REPO / "src")}
+    command = [sys.executable, "-m", "viscogrow", "run", str(study), "--out", str(out)]
+    process = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
+    deadline, finished = time.time() + 120, 0
+    try:
+        while time.time() < deadline and finished < 2:
+            time.sleep(0.2)
+            if (out / "results.h5").exists():
+                with h5py.File(out / "results.h5", "r") as h5:
+                    finished = len(h5.get("runs", {}))
+        assert process.poll() is None, "the sweep ended before it could be killed"
+    finally:
+        process.send_signal(signal.SIGKILL)
+        process.wait()
+    with h5py.File(out / "results.h5", "r") as h5:
+        kept = {key: h5["runs"][key]["timeseries/sigma_xx"][()] for key in h5["runs"]}
+    resumed = subprocess.run(command + ["--resume"], env=env, capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"{len(kept)} already finished" in resumed.stdout
+    reference = subprocess.run([sys.executable, "-m", "viscogrow", "run", str(study), "--out",
+                                str(tmp_path / "reference")], env=env, capture_output=True)
+    assert reference.returncode == 0
+    with h5py.File(out / "results.h5", "r") as h5, \
+            h5py.File(tmp_path / "reference" / "results.h5", "r") as ref:
+        assert h5.attrs["status"] == "complete" and len(h5["runs"]) == 24
+        assert h5.attrs["resumed_with_finished_runs"] == len(kept)
+        for key, sigma in kept.items():
+            np.testing.assert_array_equal(h5["runs"][key]["timeseries/sigma_xx"][()], sigma)
+        for name in ref["summary"]:
+            np.testing.assert_allclose(h5["summary"][name][()], ref["summary"][name][()],
+                                       rtol=1e-12, err_msg=name)
+
+
+def test_resume_refuses_a_changed_study(cli, tmp_path):
+    study = tmp_path / "study.yaml"
+    study.write_text(CHANNEL.replace("time: {end: 40}", "time: {end: 2}"))
+    assert cli("run", str(study), "--out", str(tmp_path / "out")).returncode == 0
+    result = cli("run", str(study), "--out", str(tmp_path / "out"), "--resume",
+                 "--set", "growth.rate=0.7")
+    assert result.returncode == 2
+    assert "--resume: the study differs" in result.stderr
+
+
+def test_worker_processes_give_the_serial_numbers(cli, tmp_path):
+    study = tmp_path / "sweep.yaml"
+    study.write_text(CHANNEL.replace("time: {end: 40}", "time: {end: 5}")
+                     + "sweep: {growth.rate: [0.3, 0.9, 1.0, 2.0]}\n")
+    serial = cli("run", str(study), "--out", str(tmp_path / "serial"))
+    pooled = cli("run", str(study), "--out", str(tmp_path / "pooled"), "--jobs", "2")
+    assert serial.returncode == 0 and pooled.returncode == 0, pooled.stderr
+    with h5py.File(tmp_path / "serial" / "results.h5") as a, \
+            h5py.File(tmp_path / "pooled" / "results.h5") as b:
+        for name in a["summary"]:
+            np.testing.assert_array_equal(b["summary"][name][()], a["summary"][name][()])

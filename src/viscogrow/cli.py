@@ -107,9 +107,11 @@ def main(argv: list[str] | None = None) -> int:
         else:
             from .study import run_study
 
-            if args.jobs < 1:
-                raise ConfigError("--jobs", "", f"expected an integer >= 1, got {args.jobs}")
             study = load_study(_resolve(args.config), args.set)
+            if args.jobs < 1:
+                raise ConfigError(study.source, "--jobs", f"expected an integer >= 1, got {args.jobs}")
+            if args.resume and args.overwrite:
+                raise ConfigError(study.source, "--resume", "cannot be combined with --overwrite")
             return run_study(study, args.out, args.overwrite, jobs=args.jobs,
                              resume=args.resume).exit_code
     except ConfigError as err:
