@@ -10,6 +10,7 @@ converted once; every output is returned in physical units again.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 SCHEMES = {"euler": 0.0, "trapezoid": 0.5, "implicit": 1.0}
@@ -22,8 +23,12 @@ CONSTRAINTS = ("spring", "lagrange")
 SYMMETRIES = ("antisymmetric", "none")
 
 
+def _is_number(value) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
 def _positive(name: str, value, allow_inf: bool = False) -> None:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0
+    ok = _is_number(value) and value > 0
     ok = ok and (allow_inf or math.isfinite(value)) and not math.isnan(value)
     if not ok:
         what = "a positive number (inf allowed)" if allow_inf else "a positive finite number"
@@ -31,13 +36,12 @@ def _positive(name: str, value, allow_inf: bool = False) -> None:
 
 
 def _non_negative(name: str, value) -> None:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-    if not (ok and math.isfinite(value) and value >= 0):
+    if not (_is_number(value) and math.isfinite(value) and value >= 0):
         raise ValueError(f"{name}: expected a finite number >= 0, got {value!r}")
 
 
 def _integer_at_least(name: str, value, lowest: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or value < lowest:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < lowest:
         raise ValueError(f"{name}: expected an integer >= {lowest}, got {value!r}")
 
 
