@@ -2,6 +2,7 @@
 
     viscogrow run [CONFIG] [--set key.path=value ...] [--out DIR] [--overwrite | --resume] [--jobs N]
     viscogrow validate CONFIG [--set ...]
+    viscogrow converge CONFIG [--vary KEY=v1,v2,...] [--tol TOL] [--set ...] [--out DIR]
     viscogrow list
     viscogrow info
 
@@ -62,6 +63,14 @@ def _parser() -> argparse.ArgumentParser:
     validate = commands.add_parser("validate", help="check a study without running it")
     validate.add_argument("config")
     validate.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    converge = commands.add_parser("converge", help="a resolution ladder: error, order, cost")
+    converge.add_argument("config", help="study YAML, or the name of a bundled study")
+    converge.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2,...",
+                          help="rungs of the ladder, e.g. --vary time.dt=0.04,0.02,0.01")
+    converge.add_argument("--tol", type=float, help="report the cheapest rung with error <= TOL")
+    converge.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    converge.add_argument("--out", help="output folder (default: results/<scene>-converge)")
+    converge.add_argument("--overwrite", action="store_true")
     commands.add_parser("list", help="bundled studies and scenes")
     commands.add_parser("info", help="versions of viscogrow and its libraries, MPI size")
     return parser
@@ -93,6 +102,23 @@ def _info() -> None:
     print(f"{'MPI size':<10} {world.size if world is not None else 1}")
 
 
+def _converge(args) -> None:
+    from .converge import check_ladder, parse_vary, run_ladder
+
+    path = _resolve(args.config)
+    study = load_study(path, args.set)
+    section = study.config.converge
+    ladder = dict(section.vary) if section is not None else {}
+    ladder.update(parse_vary(args.vary, study.source))
+    check_ladder(ladder, study.source)
+    tol = args.tol if args.tol is not None else (section.tol if section is not None else None)
+    out = Path(args.out or f"results/{study.config.scene}-converge")
+    if (out / "converge.h5").exists() and not args.overwrite:
+        raise ConfigError(study.source, "--out", f"{out / 'converge.h5'} already exists; "
+                          "pass --overwrite to replace it or --out for another folder")
+    run_ladder(path, args.set, ladder, out, tol)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
@@ -104,6 +130,8 @@ def main(argv: list[str] | None = None) -> int:
             study = load_study(_resolve(args.config), args.set)
             print(f"{study.source}: valid; scene {study.config.scene} ({study.model}), "
                   f"{len(study.runs)} run(s)")
+        elif args.command == "converge":
+            _converge(args)
         else:
             from .study import run_study
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 import difflib
 import itertools
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Optional, Union, get_args, get_origin
@@ -166,6 +167,14 @@ class OutputConfig(Section):
     figures: bool = True
 
 
+class ConvergeConfig(Section):
+    """``converge:`` the ladder of ``viscogrow converge`` (see viscogrow.converge):
+    varied keys with their rungs (zipped), and the error to meet."""
+
+    vary: dict[str, list[Union[Number, int, str]]] = Field(default_factory=dict)
+    tol: Optional[PositiveNumber] = None
+
+
 # --------------------------------------------------------------------------- the study
 def _study_model() -> type[BaseModel]:
     """The top-level schema: common sections plus one section per registered scene."""
@@ -181,6 +190,7 @@ def _study_model() -> type[BaseModel]:
         time=(TimeConfig, Field(default_factory=TimeConfig)),
         output=(OutputConfig, Field(default_factory=OutputConfig)),
         sweep=(Optional[dict[str, Any]], None),
+        converge=(Optional[ConvergeConfig], None),
         **sections)
 
 
@@ -221,6 +231,18 @@ class Study:
 
 
 # --------------------------------------------------------------------------- YAML with lines
+class _Loader(yaml.SafeLoader):
+    """YAML with the 1.2 float syntax: ``1e-6`` is a number (in PyYAML's 1.1 a string)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)
+                |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                |[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
 def _line_map(node: yaml.Node, source: str, path: tuple = (), lines: dict | None = None) -> dict:
     """Key path -> 1-based line of every key and list item; duplicate keys are errors."""
     lines = {} if lines is None else lines
@@ -251,8 +273,8 @@ def load_yaml(path: Path) -> tuple[dict, dict]:
     except (IsADirectoryError, PermissionError, UnicodeDecodeError) as err:
         raise ConfigError(source, "", f"cannot read: {err.__class__.__name__}") from None
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        node = yaml.compose(text, Loader=_Loader)
+        data = yaml.load(text, Loader=_Loader)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         problem = getattr(err, "problem", None) or str(err).splitlines()[0]
@@ -372,6 +394,11 @@ def _nearest_line(lines: dict, loc: tuple) -> int | None:
 
 
 # --------------------------------------------------------------------------- overrides, sweeps
+def read_value(text: str) -> Any:
+    """A value given on the command line, read as YAML (1.2 numbers)."""
+    return yaml.load(text, Loader=_Loader)
+
+
 def parse_assignment(text: str) -> tuple[str, Any]:
     """``key.path=value`` from the command line; the value is a YAML scalar or list."""
     if "=" not in text:
@@ -381,7 +408,7 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     if not key or any(not part for part in key.split(".")):
         raise ConfigError("--set", text, "expected key.path=value")
     try:
-        parsed = yaml.safe_load(value) if value.strip() else None
+        parsed = yaml.load(value, Loader=_Loader) if value.strip() else None
     except yaml.YAMLError:
         raise ConfigError("--set", key, f"cannot read value {value!r}") from None
     return key, parsed

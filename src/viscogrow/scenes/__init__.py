@@ -4,7 +4,8 @@ A scene module defines a config ``Section`` (its own YAML section, with
 documented defaults), ``check(config)`` for cross-field rules,
 ``run(config, model, context) -> RunResult`` (context: progress, MPI
 communicator, output folder; :class:`~viscogrow.outputs.RunContext`) and
-``figures(study, runs, folder)``.
+``figures(study, runs, folder)`` and ``headline(config, result)``, the
+quantity ``viscogrow converge`` follows (with its exact value where known).
 Scenes import their heavy dependencies (SciPy, DOLFINx, PETSc) inside ``run``
 so that reading a config stays fast.
 """
@@ -26,6 +27,7 @@ class Scene:
     check: Callable
     run: Callable
     figures: Callable
+    headline: Callable  # (config, result) -> (name, value, exact value or None), for converge
     mesh_models: tuple[str, ...] = ()  # models that run one point on all MPI ranks
 
     def parallel(self, model: str) -> str:
@@ -35,7 +37,7 @@ class Scene:
 
 def _scene(module) -> Scene:
     return Scene(module.NAME, module.DESCRIPTION, module.MODELS, module.DEFAULT_MODEL,
-                 module.Section, module.check, module.run, module.figures,
+                 module.Section, module.check, module.run, module.figures, module.headline,
                  getattr(module, "MESH_MODELS", ()))
 
 

@@ -123,7 +123,6 @@ def _full_result(result) -> RunResult:
     attrs["symmetry_note"] = ("solved on the half beam s >= L0/2 by antisymmetry, "
                               "theta(L0 - s) = -theta(s); profiles hold the whole beam"
                               if result.symmetry == "antisymmetric" else "whole beam solved")
-    attrs.update({f"note_{k}": str(v) for k, v in result.notes.items()})
     return RunResult(series, summary, groups, attrs)
 
 
@@ -245,3 +244,10 @@ def _figures_small_angle(study, runs, folder) -> None:
     finish_legend(amplitude)
     finish_legend(load)
     save_figure(fig, folder / "small_angle.png")
+
+
+def headline(config, result: RunResult) -> tuple[str, float, None]:
+    """The tip angle at T (full) or the load at T (small angle): against the finest rung."""
+    if "tip_angle_final" in result.summary:
+        return "tip angle at T", float(result.summary["tip_angle_final"]), None
+    return "F(T)", float(result.summary["load_final"]), None

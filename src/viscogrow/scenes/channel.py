@@ -217,3 +217,11 @@ def figures(study, runs, folder) -> None:
     exponent.set(xlabel="gτ", ylabel="growth exponent × τ", title="exponential above gτ = 1")
     finish_legend(exponent)
     save_figure(fig, folder / "transition.png")
+
+
+def headline(config, result: RunResult) -> tuple[str, float, float | None]:
+    """sigma_xx at the end time; exact where the closed form applies."""
+    series = result.timeseries
+    exact = series.get("sigma_xx_exact")
+    return "sigma_xx(T)", float(series["sigma_xx"][-1]), (float(exact[-1]) if exact is not None
+                                                          else None)

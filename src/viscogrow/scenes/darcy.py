@@ -117,3 +117,8 @@ def figures(study, runs, folder) -> None:
     for axes in (axial, transverse, ratio):
         finish_legend(axes)
     save_figure(fig, folder / "permeability.png")
+
+
+def headline(config, result: RunResult) -> tuple[str, float, float]:
+    """The growing fluid's measured permeability, exactly k0."""
+    return "k (growing Stokes)", float(result.summary["k_growing_viscous"]), float(result.summary["k0"])

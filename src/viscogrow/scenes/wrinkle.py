@@ -33,12 +33,13 @@ class Section(_Base):
     wavenumber: Optional[PositiveNumber] = None  # k directly, instead of mode_number
     drag: Optional[PositiveNumber] = None  # chi, friction with the surrounding medium
     initial_amplitude: Optional[PositiveNumber] = None  # Y_k(0)
+    rtol: PositiveNumber = 1e-9  # relative tolerance of the stiff ODE integrator
 
 
 def _parameters(config):
     from ..reduced.wrinkle import WrinkleParameters
 
-    return WrinkleParameters(**config.wrinkle.model_dump(exclude_none=True))
+    return WrinkleParameters(**config.wrinkle.model_dump(exclude_none=True, exclude={"rtol"}))
 
 
 def check(config) -> tuple[str, str] | None:
@@ -60,7 +61,8 @@ def run(config, model: str, context: RunContext) -> RunResult:
     material = config.material.to_material()
     g = config.growth.expression.value()
     n_output = int(round(config.time.end / config.time.dt)) + 1
-    solution = integrate_wrinkle(parameters, material, g, config.time.end, n_output=n_output)
+    solution = integrate_wrinkle(parameters, material, g, config.time.end, n_output=n_output,
+                                 rtol=config.wrinkle.rtol)
     series = {name: np.asarray(values) for name, values in solution.items()}
     peak = int(np.argmax(series["amplitude"]))
     summary = {"max_amplitude": series["amplitude"][peak], "time_of_max": series["t"][peak],
@@ -89,3 +91,8 @@ def figures(study, runs, folder) -> None:
     peaks.set(xlabel="gτ", ylabel="max_t Y_k / Y_k(0)", xscale="log",
               title="largest wrinkles at intermediate gτ")
     save_figure(fig, folder / "wrinkle.png")
+
+
+def headline(config, result: RunResult) -> tuple[str, float, None]:
+    """max_t Y_k / Y_k(0): no closed form, converged against the finest rung."""
+    return "max_t Y_k", float(result.summary["max_amplitude"]), None

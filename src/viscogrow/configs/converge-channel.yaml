@@ -1,0 +1,10 @@
+# Converge study: the channel ODE's output step (time.dt) against the closed form
+scene: channel
+model: reduced
+material: {mu: 1.0, tau: 1.0}
+growth: {rate: 1.5}
+time: {end: 10.0, dt: 0.01}
+channel: {rtol: 1.0e-6}
+converge:
+  vary: {channel.rtol: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-8, 1.0e-10]}
+  tol: 1.0e-6
