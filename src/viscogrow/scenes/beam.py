@@ -110,7 +110,7 @@ def _full_result(result) -> RunResult:
     series = {"t": result.t, "tip_angle": result.tip_angle, "energy": result.energy,
               "load": result.load, "vertical_load": result.vertical_load,
               "length_ratio": result.length_ratio}
-    summary = {"weissenberg": parameters.g_tau, "n_snaps": result.n_snaps,
+    summary = {"weissenberg": parameters.g_tau, "n_snaps": result.n_snaps, "dofs": parameters.nodes,
                "tip_angle_final": result.tip_angle[-1], "energy_final": result.energy[-1],
                "newton_iterations": result.newton_iterations, "steps": result.steps,
                "relaxations": result.relaxations}
