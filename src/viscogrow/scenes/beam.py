@@ -80,12 +80,17 @@ def check(config) -> tuple[str, str] | None:
             return f"beam.{sorted(small_angle_only)[0]}", "is a key of model: full, not small-angle"
         return None
     try:
-        _parameters(config)
+        parameters = _parameters(config)
     except ValueError as err:
         key, _, message = str(err).partition(": ")
         if key == "relaxation_time" and "got 0" in message:
             message = "the full beam needs tau > 0 (eq. q-evol divides by tau), got 0"
         return _COMMON.get(key, f"beam.{key}"), message or str(err)
+    if parameters.scheme == "euler" and not parameters.adaptive \
+            and parameters.dt > parameters.relaxation_time:
+        # q-evol relaxes q at the rate 1/tau: explicit Euler lands on the wrong branch
+        return "beam.scheme", (f"explicit Euler needs dt <= tau (dt = {parameters.dt:g}, "
+                               f"tau = {parameters.relaxation_time:g}); use implicit or trapezoid")
     return None
 
 
