@@ -1,6 +1,7 @@
 """Command line: argument parsing only; the work is in config, study and scenes.
 
     viscogrow run [CONFIG] [--set key.path=value ...] [--out DIR] [--overwrite | --resume] [--jobs N]
+                  [--ranks-per-run R]
     viscogrow validate CONFIG [--set ...]
     viscogrow converge CONFIG [--vary KEY=v1,v2,...] [--tol TOL] [--set ...] [--out DIR]
     viscogrow list
@@ -58,6 +59,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--overwrite", action="store_true", help="replace existing results in the folder")
     run.add_argument("--resume", action="store_true",
                      help="finish an interrupted study in its folder: keep its complete runs")
+    run.add_argument("--ranks-per-run", type=int, metavar="R",
+                     help="under mpirun: ranks per run (default 1 without a mesh, all with one)")
     run.add_argument("--jobs", type=int, default=1, metavar="N",
                      help="worker processes for the runs of a mesh-free sweep (serial runs only)")
     validate = commands.add_parser("validate", help="check a study without running it")
@@ -140,8 +143,11 @@ def main(argv: list[str] | None = None) -> int:
                 raise ConfigError(study.source, "--jobs", f"expected an integer >= 1, got {args.jobs}")
             if args.resume and args.overwrite:
                 raise ConfigError(study.source, "--resume", "cannot be combined with --overwrite")
+            if args.ranks_per_run is not None and args.ranks_per_run < 1:
+                raise ConfigError(study.source, "--ranks-per-run",
+                                  f"expected an integer >= 1, got {args.ranks_per_run}")
             return run_study(study, args.out, args.overwrite, jobs=args.jobs,
-                             resume=args.resume).exit_code
+                             resume=args.resume, ranks_per_run=args.ranks_per_run).exit_code
     except ConfigError as err:
         print(f"viscogrow: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -9,8 +9,9 @@ module owns the folder and the order of events:
 3. run each point of the sweep, snapshotting ``results.h5`` after each one;
 4. draw the figures and mark the file ``complete`` (or ``failed``).
 
-Under MPI, scenes without a mesh spread their runs over the ranks (one rank
-per run); mesh scenes run each point on all ranks. Without MPI, ``jobs > 1``
+Under MPI the ranks form groups of ``ranks_per_run`` (a communicator split)
+and the groups share out the runs: by default one rank per run for scenes
+without a mesh, all ranks on each run for mesh models. Without MPI, ``jobs > 1``
 spreads the runs of a mesh-free sweep over that many worker processes.
 Rank 0 (the parent process) alone writes.
 """
@@ -146,19 +147,25 @@ def _pooled_runs(study: Study, pending: list[int], jobs: int, folder: Path):
             yield index, result, failure
 
 
-def _spread_runs(study: Study, pending: list[int], world, progress: Progress, folder: Path):
-    """(index, result, failure) from one rank per run, round-robin; the results of
-    each round are gathered on rank 0 (other ranks yield nothing)."""
-    from mpi4py import MPI
-
-    for first in range(0, len(pending), world.size):
-        chunk = pending[first:first + world.size]
-        mine = (_run_one(study, chunk[world.rank], MPI.COMM_SELF, progress, folder)
-                if world.rank < len(chunk) else None)
-        gathered = world.gather(mine, root=0)
-        if world.rank == 0:
-            for index, (result, failure) in zip(chunk, gathered):
-                yield index, result, failure
+def _spread_runs(study: Study, pending: list[int], world, progress: Progress, folder: Path,
+                 ranks_per_run: int):
+    """(index, result, failure) from groups of ``ranks_per_run`` ranks (a communicator
+    split), one run per group at a time, round-robin; each round's results are
+    gathered on rank 0 from the group leaders (other ranks yield nothing)."""
+    groups = world.size // ranks_per_run
+    group = world.rank // ranks_per_run
+    comm = world.Split(group, world.rank)
+    try:
+        for first in range(0, len(pending), groups):
+            chunk = pending[first:first + groups]
+            mine = (_run_one(study, chunk[group], comm, progress, folder)
+                    if group < len(chunk) else None)
+            gathered = world.gather(mine if comm.rank == 0 else None, root=0)
+            if world.rank == 0:
+                for k, index in enumerate(chunk):
+                    yield (index, *gathered[k * ranks_per_run])
+    finally:
+        comm.Free()
 
 
 def _finished_runs(study: Study, folder: Path) -> dict[int, tuple[dict, RunResult]]:
@@ -174,9 +181,15 @@ def _finished_runs(study: Study, folder: Path) -> dict[int, tuple[dict, RunResul
 
 
 def run_study(study: Study, out: str | None = None, overwrite: bool = False,
-              log=sys.stdout, jobs: int = 1, resume: bool = False) -> Outcome:
+              log=sys.stdout, jobs: int = 1, resume: bool = False,
+              ranks_per_run: int | None = None) -> Outcome:
     world = _world()
     rank, size = (world.rank, world.size) if world is not None else (0, 1)
+    if ranks_per_run is None:  # mesh models: every rank on each run; else one rank per run
+        ranks_per_run = size if study.scene.parallel(study.model) == "mesh" else 1
+    if size % ranks_per_run:
+        raise ConfigError(study.source, "--ranks-per-run",
+                          f"expected a divisor of the {size} MPI ranks, got {ranks_per_run}")
     folder = None
     if rank == 0:
         try:
@@ -209,10 +222,10 @@ def run_study(study: Study, out: str | None = None, overwrite: bool = False,
     failures: list[str] = []
     started = time.time()
     try:
-        runs_parallel = study.scene.parallel(study.model) == "runs"
-        pooled = runs_parallel and size == 1 and jobs > 1 and len(pending) > 1
-        if runs_parallel and size > 1:
-            outcomes = _spread_runs(study, pending, world, progress, folder)
+        pooled = (study.scene.parallel(study.model) == "runs" and size == 1 and jobs > 1
+                  and len(pending) > 1)
+        if size > 1:
+            outcomes = _spread_runs(study, pending, world, progress, folder, ranks_per_run)
         elif pooled:
             outcomes = _pooled_runs(study, pending, jobs, folder)
         else:
