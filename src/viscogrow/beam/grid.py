@@ -78,7 +78,3 @@ class BeamGrid:
     def full(self, theta: np.ndarray) -> np.ndarray:
         """theta at all N nodes from the unknowns (the last axis)."""
         return self._sign * theta[..., self._source]
-
-    def integral(self, values: np.ndarray) -> float:
-        """Trapezoidal integral over the whole beam of an even function of the unknowns."""
-        return float(self.weights @ values)
