@@ -11,7 +11,8 @@ from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
 from viscogrow import reference
-from viscogrow.beam import BeamParameters, BeamSolverError, solve_beam
+from viscogrow.beam import BeamParameters, BeamSolverError, solve_beam, solve_beam_sweep
+from viscogrow.beam.solver import PROGRESS_EVERY, time_grid
 
 
 def run(relaxation_time, end_time, **options):
@@ -312,3 +313,27 @@ def test_failed_relaxation_stops_with_the_last_good_state():
     assert not state.complete
     assert state.t[-1] == pytest.approx(3.441, abs=1e-3)
     assert len(state.t) == len(state.tip_angle) == len(state.energy) == state.theta_profiles.shape[0]
+
+
+# -- sweep and progress ------------------------------------------------------------------------
+
+def test_sweep_over_processes_equals_serial_runs():
+    """solve_beam_sweep spawns workers; each run is deterministic, so the results
+    are bit-identical to serial solve_beam, in the order given."""
+    runs = [BeamParameters(growth_rate=1.0, relaxation_time=v, end_time=0.5, dt=0.01)
+            for v in (0.5, 2.0, math.inf)]
+    parallel = solve_beam_sweep(runs, processes=2)
+    for params, result in zip(runs, parallel):
+        serial = solve_beam(params)
+        assert result.parameters == params
+        assert np.array_equal(result.tip_angle, serial.tip_angle)
+        assert np.array_equal(result.energy, serial.energy)
+
+
+def test_progress_reports_physical_time():
+    """progress(t) every PROGRESS_EVERY accepted steps, t increasing up to T."""
+    times = []
+    solve_beam(BeamParameters(growth_rate=2.0, relaxation_time=0.5, end_time=0.5), times.append)
+    steps = len(time_grid(2e-3, 1.0, 2e-3)) - 1  # internal units: g t
+    assert len(times) == steps // PROGRESS_EVERY
+    assert np.all(np.diff(times) > 0) and 0 < times[-1] <= 0.5
