@@ -1,0 +1,95 @@
+"""Every bundled study runs from the CLI (shortened where it is long) and writes the
+quantities and figures its scene promises, with numbers checked against references."""
+from __future__ import annotations
+
+import math
+
+import h5py
+import numpy as np
+
+from conftest import run_cli
+
+
+def run(tmp_path, study, *options, mpi_ranks=None):
+    out = tmp_path / study
+    result = run_cli("run", study, "--out", str(out), *options, mpi_ranks=mpi_ranks)
+    assert result.returncode == 0, result.stderr
+    return out, h5py.File(out / "results.h5", "r")
+
+
+def test_beam_fig1_outputs(tmp_path):
+    """Fig. 1 at three g tau (T = 5/g): the five panels, the HDF5 quantities, no snaps in
+    the viscous and elastic regimes and snaps by more than pi/2 at g tau = 1 (paper Fig. 1b, d)."""
+    out, h5 = run(tmp_path, "beam", "--set", "sweep={material.tau: [0.1, 1.0, 100.0]}", "--jobs", "2")
+    with h5:
+        assert h5.attrs["status"] == "complete"
+        for k in range(3):
+            run_group = h5[f"runs/{k}"]
+            for name in ("tip_angle", "energy", "load", "t", "length_ratio"):
+                assert np.all(np.isfinite(run_group[f"timeseries/{name}"][()])), name
+            for name in ("snap_times", "snap_jumps", "profiles_before", "profiles_after"):
+                assert f"snaps/{name}" in run_group
+            assert run_group.attrs["symmetry_note"]  # which beam was solved is said
+        n_snaps = h5["summary/n_snaps"][()]
+        np.testing.assert_array_equal(h5["summary/weissenberg"][()], [0.1, 1.0, 100.0])
+        assert n_snaps[0] == 0 and n_snaps[2] == 0 and n_snaps[1] >= 3
+        jumps = np.abs(h5["runs/1/snaps/snap_jumps"][()])
+        big = jumps[jumps > math.pi / 2]
+        assert np.all(big < math.pi + 0.3)  # "by an amount between pi/2 and pi"
+        # elastic regime: the tip angle saturates near the teardrop, ~140 degrees
+        assert 120 < math.degrees(h5["runs/2/summary/tip_angle_final"][()]) < 145
+    assert (out / "beam_fig1.png").stat().st_size > 30_000
+
+
+def test_darcy_permeability_is_k0(tmp_path):
+    out, h5 = run(tmp_path, "darcy")
+    with h5:
+        assert np.all(h5["summary/k_growing_viscous_relative_error"][()] < 1e-12)
+        assert np.all(h5["summary/k_viscous_relative_error"][()] < 1e-12)
+        # at g tau -> 0 the paper's first-order curve starts at k/k0 = 1
+        assert h5["runs/0/first_order/k_ratio"][0] == 1.0
+    assert (out / "permeability.png").exists()
+
+
+def test_wrinkle_peaks_at_intermediate_gtau(tmp_path):
+    out, h5 = run(tmp_path, "wrinkle", "--set",
+                  "sweep={growth.rate: [0.01, 0.5, 100], time.end: [600, 12, 0.06], "
+                  "time.dt: [1.0, 0.02, 0.0001], combine: zip}")
+    with h5:
+        peak = h5["summary/max_amplitude"][()]
+    assert peak[1] > 2 * peak[0] and peak[1] > 2 * peak[2]  # "exceed ... by several times"
+    assert (out / "wrinkle.png").exists()
+
+
+def test_small_angle_beam_is_independent_of_gtau(tmp_path):
+    out, h5 = run(tmp_path, "beam-small-angle")
+    with h5:
+        amplitudes = [h5[f"runs/{k}/timeseries/amplitude"][()] for k in range(3)]
+        t = h5["runs/0/timeseries/t"][()]
+        loads = [h5[f"runs/{k}/timeseries/load"][()] for k in range(3)]
+    for amplitude in amplitudes:
+        np.testing.assert_allclose(amplitude, 2 * np.sqrt(1 - np.exp(-t)), rtol=1e-13)
+    assert not np.allclose(loads[0], loads[2])  # the load depends on g tau
+
+
+def test_stokes_slip_on_a_mesh_gives_k0(tmp_path):
+    """P2/P1 on h = 0.1: the cubic v_x is not in P2 (L2 error ~1e-4); k within 1e-5."""
+    out, h5 = run(tmp_path, "stokes-slip")
+    with h5:
+        assert h5["summary/velocity_relative_l2_error"][()] < 1e-3
+        assert h5["summary/permeability_relative_error"][()] < 1e-5
+    assert (out / "run_fields.xdmf").exists()
+
+
+def test_channel_fem_serial_and_two_ranks(tmp_path):
+    """The FEM transition study, shortened: BDF2 at dt = 0.05 within 1e-3 of the closed
+    form, and mpirun -n 2 gives the serial numbers to solver tolerance."""
+    options = ("--set", "time.end=2.0", "--set", "sweep={growth.rate: [0.5, 1.5]}")
+    _, serial = run(tmp_path / "serial", "channel-fem", *options)
+    _, parallel = run(tmp_path / "mpi", "channel-fem", *options, mpi_ranks=2)
+    with serial, parallel:
+        assert np.all(serial["summary/max_relative_error"][()] < 1e-3)
+        assert parallel.attrs["mpi_size"] == 2
+        for name in ("sigma_xx_final", "max_relative_error"):
+            np.testing.assert_allclose(parallel["summary"][name][()], serial["summary"][name][()],
+                                       rtol=1e-8)
