@@ -118,11 +118,19 @@ def timed_sweep(runs, processes):
     return results, time.perf_counter() - start
 
 
+def cpu_timed_serial(runs):
+    """Serial runs in this process: (wall, CPU) seconds; CPU time is what the
+    other jobs on a shared machine do not inflate."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    solve_beam_sweep(runs, processes=1)
+    return time.perf_counter() - wall, time.process_time() - cpu
+
+
 def speed_table(values, baseline_values, processes):
     print("\n1. Speed: Fig. 1 sweep, N = 80, dt = 1e-3, T = 5/g, explicit Euler, energy included")
     load_before = os.getloadavg()[0]  # other jobs on the machine slow every number below
     results, ours = timed_sweep([params(v) for v in values], processes)
-    _, ours_serial = timed_sweep([params(v) for v in values], 1)
+    ours_serial, ours_cpu = cpu_timed_serial([params(v) for v in values])
     _, ours_subset = timed_sweep([params(v) for v in baseline_values], processes)
     start = time.perf_counter()
     with multiprocessing.get_context("spawn").Pool(processes) as pool:
@@ -138,7 +146,7 @@ def speed_table(values, baseline_values, processes):
         print(f"{v:7g} {r.n_snaps:8d} {dense_columns} {r.steps:6d} {r.newton_iterations:7d} "
               f"{r.relaxations:5d}")
     print(f"wall, {len(values)} runs: solve_beam_sweep {ours:.2f} s on {processes} processes "
-          f"({ours_serial:.2f} s on 1); load average before/after "
+          f"({ours_serial:.2f} s wall, {ours_cpu:.2f} s CPU on 1); load average before/after "
           f"{load_before:.1f}/{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"wall, the {len(baseline_values)} runs g tau = {baseline_values}: solve_beam_sweep "
           f"{ours_subset:.2f} s, dense SciPy baseline {dense:.1f} s, both on {processes} processes; "
