@@ -62,19 +62,16 @@ def test_sweep_layout_and_overrides(cli, tmp_path):
         assert h5["runs/3"].attrs["status"] == "complete"
 
 
-def test_killed_sweep_leaves_a_readable_incomplete_file(tmp_path):
-    """SIGKILL mid-sweep: results.h5 opens, says incomplete, keeps finished runs."""
-    study = tmp_path / "long.yaml"
-    study.write_text(CHANNEL + "sweep: {growth.rate: {start: 0.05, stop: 0.95, num: 400}}\n")
-    out = tmp_path / "out"
-    env = {**os.environ, **MPI_ENV, "PYTHONPATH": str(REPO / "src")}
-    process = subprocess.Popen([sys.executable, "-m", "viscogrow", "run", str(study),
-                                "--out", str(out)], env=env,
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 120
-    finished = 0
+ENV = {**os.environ, **MPI_ENV, "PYTHONPATH": str(REPO / "src")}
+
+
+def kill_mid_sweep(command: list[str], out, finished_runs: int) -> None:
+    """Start the sweep, SIGKILL it once results.h5 holds ``finished_runs`` runs."""
+    process = subprocess.Popen(command, env=ENV, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
+    deadline, finished = time.time() + 120, 0
     try:
-        while time.time() < deadline and finished < 3:
+        while time.time() < deadline and finished < finished_runs:
             time.sleep(0.2)
             if (out / "results.h5").exists():
                 with h5py.File(out / "results.h5", "r") as h5:
@@ -83,6 +80,14 @@ def test_killed_sweep_leaves_a_readable_incomplete_file(tmp_path):
     finally:
         process.send_signal(signal.SIGKILL)
         process.wait()
+
+
+def test_killed_sweep_leaves_a_readable_incomplete_file(tmp_path):
+    """SIGKILL mid-sweep: results.h5 opens, says incomplete, keeps finished runs."""
+    study = tmp_path / "long.yaml"
+    study.write_text(CHANNEL + "sweep: {growth.rate: {start: 0.05, stop: 0.95, num: 400}}\n")
+    out = tmp_path / "out"
+    kill_mid_sweep([sys.executable, "-m", "viscogrow", "run", str(study), "--out", str(out)], out, 3)
     with h5py.File(out / "results.h5", "r") as h5:
         assert h5.attrs["status"] == "incomplete"
         runs = h5["runs"]
@@ -95,9 +100,8 @@ def test_killed_sweep_leaves_a_readable_incomplete_file(tmp_path):
 
 def test_sweep_under_mpirun_matches_serial(cli, tmp_path):
     study = tmp_path / "sweep.yaml"
-    study.write_text(CHANNEL + "time: {end: 10}\nsweep: {growth.rate: [0.3, 0.9, 1.0, 1.5, 2.0]}\n"
-                     .replace("time: {end: 40}\n", ""))
-    study.write_text(study.read_text().replace("time: {end: 40}\n", ""))
+    study.write_text(CHANNEL.replace("time: {end: 40}", "time: {end: 10}")
+                     + "sweep: {growth.rate: [0.3, 0.9, 1.0, 1.5, 2.0]}\n")
     serial = cli("run", str(study), "--out", str(tmp_path / "serial"))
     parallel = cli("run", str(study), "--out", str(tmp_path / "mpi"), mpi_ranks=2)
     assert serial.returncode == 0 and parallel.returncode == 0, parallel.stderr
@@ -116,28 +120,15 @@ def test_sigkill_then_resume_keeps_finished_runs(tmp_path):
     study = tmp_path / "sweep.yaml"
     study.write_text(CHANNEL + "sweep: {growth.rate: {start: 0.05, stop: 0.95, num: 24}}\n")
     out = tmp_path / "out"
-    env = {**os.environ, **MPI_ENV, "PYTHONPATH": str(REPO / "src")}
     command = [sys.executable, "-m", "viscogrow", "run", str(study), "--out", str(out)]
-    process = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL)
-    deadline, finished = time.time() + 120, 0
-    try:
-        while time.time() < deadline and finished < 2:
-            time.sleep(0.2)
-            if (out / "results.h5").exists():
-                with h5py.File(out / "results.h5", "r") as h5:
-                    finished = len(h5.get("runs", {}))
-        assert process.poll() is None, "the sweep ended before it could be killed"
-    finally:
-        process.send_signal(signal.SIGKILL)
-        process.wait()
+    kill_mid_sweep(command, out, 2)
     with h5py.File(out / "results.h5", "r") as h5:
         kept = {key: h5["runs"][key]["timeseries/sigma_xx"][()] for key in h5["runs"]}
-    resumed = subprocess.run(command + ["--resume"], env=env, capture_output=True, text=True)
+    resumed = subprocess.run(command + ["--resume"], env=ENV, capture_output=True, text=True)
     assert resumed.returncode == 0, resumed.stderr
     assert f"{len(kept)} already finished" in resumed.stdout
     reference = subprocess.run([sys.executable, "-m", "viscogrow", "run", str(study), "--out",
-                                str(tmp_path / "reference")], env=env, capture_output=True)
+                                str(tmp_path / "reference")], env=ENV, capture_output=True)
     assert reference.returncode == 0
     with h5py.File(out / "results.h5", "r") as h5, \
             h5py.File(tmp_path / "reference" / "results.h5", "r") as ref:
