@@ -94,17 +94,16 @@ class PoreParameters:
     points: int = 48
 
     def __post_init__(self):
-        checks = (("half_width", self.half_width, 0 < self.half_width < math.inf, "a number > 0"),
-                  ("viscosity", self.viscosity, 0 < self.viscosity < math.inf, "a number > 0"),
-                  ("slip", self.slip, self.slip > 0, "a number > 0 or inf (no-slip)"),
-                  ("mean_inflow", self.mean_inflow, math.isfinite(self.mean_inflow), "a finite number"),
-                  ("relaxation_time", self.relaxation_time, 0 <= self.relaxation_time < math.inf,
-                   "a finite number >= 0"),
-                  ("growth_rate", self.growth_rate, 0 <= self.growth_rate < math.inf,
-                   "a finite number >= 0"))
-        for key, value, valid, expected in checks:
-            if not (isinstance(value, (int, float, np.number)) and not isinstance(value, bool)
-                    and valid):
+        checks = (("half_width", lambda v: 0 < v < math.inf, "a number > 0"),
+                  ("viscosity", lambda v: 0 < v < math.inf, "a number > 0"),
+                  ("slip", lambda v: v > 0, "a number > 0 or inf (no-slip)"),
+                  ("mean_inflow", math.isfinite, "a finite number"),
+                  ("relaxation_time", lambda v: 0 <= v < math.inf, "a finite number >= 0"),
+                  ("growth_rate", lambda v: 0 <= v < math.inf, "a finite number >= 0"))
+        for key, valid, expected in checks:
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
+                    or not valid(value):
                 raise ValueError(f"{key}: expected {expected}, got {value!r}")
         if not (isinstance(self.points, (int, np.integer)) and not isinstance(self.points, bool)
                 and self.points >= 8):

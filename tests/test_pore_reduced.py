@@ -1,0 +1,178 @@
+"""The reduced pore model (SI ansatz): its derivation, its exact limits, the
+first-order coefficient and the end of the steady branch."""
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from viscogrow.reduced import pore_derivation as derivation
+from viscogrow.reduced.pore import (PoreParameters, ansatz_residuals, continue_in_gtau,
+                                    first_order_coefficient, solve_pore)
+from viscogrow.reference import darcy_first_order_ratio, darcy_permeability, navier_slip_channel_flow
+
+
+# ---------------------------------------------------------------- derivation
+
+def test_embedded_rows_are_the_derived_system():
+    derived = derivation.derive_ode_system()
+    values, slopes = derivation.field_symbols()
+    g, tau, eta, G = derivation.model_symbols()
+    embedded = ansatz_residuals([values[n] for n in derivation.FIELDS],
+                                [slopes[n] for n in derivation.FIELDS], g, tau, eta, G)
+    assert len(embedded) == len(derivation.EQUATIONS)
+    for name, row in zip(derivation.EQUATIONS, embedded):
+        assert sp.simplify(derived[name] - row) == 0, name
+
+
+def test_ansatz_closes_and_fixes_the_pressure():
+    # upper-convected (L S + S L^T): S_xx ~ u^0, S_xy ~ u^1, S_yy ~ u^0 + u^2
+    residual = derivation.constitutive_residual()
+    powers = [set(derivation.powers_of_axial_velocity(residual[i, j])) for i, j in ((0, 0), (0, 1), (1, 1))]
+    assert powers == [{0}, {1}, {0, 2}]
+    # the other reading of grad v leaves u^2 in S_xx: the ansatz would not close
+    other = derivation.constitutive_residual(upper_convected=False)
+    assert 2 in derivation.powers_of_axial_velocity(other[0, 0])
+    # no pressure makes both momentum rows hold unless B'' + 2 g D' = 0
+    x, y, v0, _, _, fields = derivation.ansatz()
+    g = derivation.model_symbols()[0]
+    expected = -(g * y + v0) * (sp.diff(fields["B"], x, 2) + 2 * g * sp.diff(fields["D"], x))
+    assert sp.simplify(derivation.momentum_compatibility() - expected) == 0
+
+
+def test_si_printed_system_lacks_two_advection_terms():
+    derived, printed = derivation.derive_ode_system(), derivation.si_printed_system()
+    values, _ = derivation.field_symbols()
+    g, tau, _, _ = derivation.model_symbols()
+    missing = {"shear": g * tau * values["B"] / 2, "normal_yy_u2": g * tau * values["D"]}
+    for name in derivation.EQUATIONS:
+        assert sp.simplify(derived[name] - printed[name] - missing.get(name, 0)) == 0, name
+
+
+def test_first_order_coefficient_exact():
+    xi = sp.Symbol("xi", positive=True)
+    s = xi / (xi + 3)
+    assert first_order_coefficient() == 3
+    assert sp.simplify(first_order_coefficient(xi) - 3 * s * (2 - s)) == 0
+    assert first_order_coefficient(3.0) == pytest.approx(9 / 4, rel=1e-15)
+    # the SI's printed system gives exactly the paper's eq. darcy-visc (and 2.5 for no-slip):
+    paper = derivation.first_order_coefficient(xi, system=derivation.si_printed_system())
+    assert sp.simplify(paper - s * (sp.Rational(11, 2) - 3 * s)) == 0
+    assert derivation.first_order_coefficient(system=derivation.si_printed_system()) == sp.Rational(5, 2)
+    # ... and that is the slope of viscogrow.reference's ratio form at g tau = 0
+    h = 1e-6  # central difference of a rational function: error ~ h^2 ~ 1e-12
+    slope = (darcy_first_order_ratio(h, 1.0, 1.0, 3.0) - darcy_first_order_ratio(-h, 1.0, 1.0, 3.0)) / (2 * h)
+    assert slope == pytest.approx(float(paper.subs(xi, 3)), rel=1e-8)
+
+
+# ---------------------------------------------------------------- limits
+
+@pytest.mark.parametrize("slip", (0.4, 3.0, math.inf))
+@pytest.mark.parametrize("growth_rate", (0.0, 0.7))
+def test_tau_zero_is_the_exact_growing_stokes_flow(slip, growth_rate):
+    # the exact profiles are cubic in x: collocation on 16 points is exact up
+    # to rounding of the Newton solve (tolerance 1e-11 relative, a few hundred ulps)
+    params = PoreParameters(half_width=2.0, viscosity=3.0, slip=slip, mean_inflow=0.6,
+                            relaxation_time=0.0, growth_rate=growth_rate, points=16)
+    solution = solve_pore(params)
+    assert solution.converged
+    y = 1.3
+    v_x, v_y, _ = navier_slip_channel_flow(solution.x, y, 2.0, 3.0, slip, growth_rate, 0.6)
+    fields = solution.fields_at(y)
+    scale = np.abs(v_y).max()
+    np.testing.assert_allclose(fields["v_x"], v_x, rtol=0, atol=1e-11 * scale)
+    np.testing.assert_allclose(fields["v_y"], v_y, rtol=0, atol=1e-11 * scale)
+    assert solution.permeability == pytest.approx(darcy_permeability(2.0, 3.0, slip), rel=1e-11)
+
+
+@pytest.mark.parametrize("slip", (0.5, math.inf))
+def test_non_growing_viscoelastic_fluid_has_k0_and_the_ucm_normal_stress(slip):
+    # g = 0: upper-convected Maxwell Poiseuille flow, S_yy = 2 eta tau (dv_y/dx)^2 exactly,
+    # S_xx = 0, and the viscous permeability; polynomial fields, so rounding-level agreement
+    L, eta, tau, v0 = 1.5, 2.0, 0.8, 0.4
+    solution = solve_pore(PoreParameters(half_width=L, viscosity=eta, slip=slip, mean_inflow=v0,
+                                         relaxation_time=tau, growth_rate=0.0, points=16))
+    assert solution.converged
+    assert solution.permeability == pytest.approx(darcy_permeability(L, eta, slip), rel=1e-11)
+    _, v_y, _ = navier_slip_channel_flow(solution.x, 0.0, L, eta, slip, 0.0, v0)
+    curvature = (v_y[-1] - v_y[0]) / L**2  # v_y = v_y(0) + curvature x^2
+    shear_rate = 2 * curvature * solution.x
+    fields = solution.fields_at(0.0)
+    np.testing.assert_allclose(fields["S_yy"], 2 * eta * tau * shear_rate**2, rtol=0,
+                               atol=1e-11 * np.abs(fields["S_yy"]).max())
+    np.testing.assert_allclose(fields["S_xx"], 0.0, atol=1e-12)
+
+
+# ---------------------------------------------------------------- viscoelastic growth
+
+@pytest.mark.parametrize("slip_number", (0.5, 3.0, math.inf))
+def test_numerical_slope_at_small_gtau_is_the_exact_coefficient(slip_number):
+    # r(h) = k/k0 = 1 + c1 h + c2 h^2 + c3 h^3: the Richardson combination
+    # (4 (r(h) - 1) - (r(2h) - 1)) / (2h) = c1 - 2 c3 h^2 + ..., with |c3| < 10
+    # (measured k/k0 up to g tau = 0.5) about 2e-5 at h = 1e-3; the collocation
+    # is converged to ~1e-13 in k/k0 (see the next test), amplified by 1/h to
+    # 1e-10. Tolerance 1e-4 absolute: it separates the derived 3 from the paper's 2.5.
+    h = 1e-3
+    ratios = [solve_pore(PoreParameters(slip=slip_number, relaxation_time=gtau, points=32)).permeability_ratio
+              for gtau in (h, 2 * h)]
+    slope = (4 * (ratios[0] - 1) - (ratios[1] - 1)) / (2 * h)
+    exact = 3.0 if math.isinf(slip_number) else first_order_coefficient(slip_number)
+    assert slope == pytest.approx(exact, abs=1e-4)
+
+
+def test_collocation_converges_spectrally():
+    # k/k0 at g tau = 0.3 (no-slip) on 20, 32 and 64 points: the fields B..H are
+    # smooth (the midline exponents of C and D exceed 6 here), so the error
+    # falls below rounding by 32 points; 1e-10 is a thousand times rounding of
+    # the Newton tolerance. Also F(L) = 0, which is not imposed (<H> = 1/2 is).
+    solutions = {n: solve_pore(PoreParameters(relaxation_time=0.3, points=n)) for n in (20, 32, 64)}
+    reference = solutions[64].permeability_ratio
+    for n in (20, 32):
+        assert solutions[n].permeability_ratio == pytest.approx(reference, rel=1e-10)
+    assert abs(solutions[64].F[-1]) < 1e-12
+    profile = solutions[64].velocity_profile
+    assert profile[-1] == pytest.approx(0.0, abs=1e-13)  # no-slip wall: v_y(L) = 0
+
+
+def test_continuation_stops_where_the_midline_stretching_reaches_one():
+    # no-slip: the branch ends where 2 g tau H(0) = 1 (the stagnation-line strand);
+    # located by bisection to 1e-4 in g tau on two resolutions, which must agree
+    # to that accuracy (the flow fields are converged, see above)
+    limits = []
+    for points in (24, 40):
+        solutions = continue_in_gtau(PoreParameters(points=points), np.arange(0.0, 1.01, 0.1))
+        *steady, end = solutions
+        assert all(s.converged for s in steady) and not end.converged
+        assert [round(s.parameters.gtau, 10) for s in steady] == [0.0, 0.1, 0.2, 0.3, 0.4, 0.5]
+        assert "midline stretching" in end.message and "beyond g tau = " in end.message
+        limits.append(float(end.message.split("beyond g tau = ")[1].split(" ")[0]))
+        assert steady[-1].midline_stretching < 1 < end.midline_stretching
+    assert limits[0] == pytest.approx(limits[1], abs=2e-4)
+    # at the limit the last steady state has the stretching 1 (to the bisection step)
+    near = solve_pore(PoreParameters(relaxation_time=limits[1] - 1e-4, points=40))
+    assert near.converged and near.midline_stretching == pytest.approx(1.0, abs=1e-3)
+    assert not solve_pore(PoreParameters(relaxation_time=limits[1] + 2e-4, points=40)).converged
+
+
+# ---------------------------------------------------------------- input checks
+
+@pytest.mark.parametrize("key, value, expected", [
+    ("half_width", 0.0, "half_width: expected a number > 0"),
+    ("viscosity", math.inf, "viscosity: expected a number > 0"),
+    ("slip", 0.0, "slip: expected a number > 0 or inf"),
+    ("relaxation_time", -1.0, "relaxation_time: expected a finite number >= 0"),
+    ("relaxation_time", math.inf, "relaxation_time: expected a finite number >= 0"),
+    ("growth_rate", math.nan, "growth_rate: expected a finite number >= 0"),
+    ("mean_inflow", "1", "mean_inflow: expected a finite number"),
+    ("points", 4, "points: expected an integer >= 8"),
+])
+def test_bad_parameters_are_refused(key, value, expected):
+    with pytest.raises(ValueError, match=expected):
+        PoreParameters(**{key: value})
+
+
+def test_continuation_refuses_bad_values():
+    with pytest.raises(ValueError, match="gtau_values: expected increasing"):
+        continue_in_gtau(PoreParameters(), [0.2, 0.1])
+    with pytest.raises(ValueError, match="growth_rate: expected a number > 0"):
+        continue_in_gtau(PoreParameters(growth_rate=0.0), [0.0, 0.1])
