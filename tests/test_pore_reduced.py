@@ -108,16 +108,17 @@ def test_non_growing_viscoelastic_fluid_has_k0_and_the_ucm_normal_stress(slip):
 @pytest.mark.parametrize("slip_number", (0.5, 3.0, math.inf))
 def test_numerical_slope_at_small_gtau_is_the_exact_coefficient(slip_number):
     # r(h) = k/k0 = 1 + c1 h + c2 h^2 + c3 h^3: the Richardson combination
-    # (4 (r(h) - 1) - (r(2h) - 1)) / (2h) = c1 - 2 c3 h^2 + ..., with |c3| < 10
-    # (measured k/k0 up to g tau = 0.5) about 2e-5 at h = 1e-3; the collocation
-    # is converged to ~1e-13 in k/k0 (see the next test), amplified by 1/h to
-    # 1e-10. Tolerance 1e-4 absolute: it separates the derived 3 from the paper's 2.5.
+    # (4 (r(h) - 1) - (r(2h) - 1)) / (2h) = c1 - 2 c3 h^2 + ...; a cubic fit of
+    # r on g tau in [0.01, 0.04] gives c3 ~ 0.7 (no-slip, the largest), so the
+    # truncation error is ~1.5e-6 at h = 1e-3. The collocation is converged to
+    # ~1e-13 in k/k0 (next test), amplified by 1/h to 1e-10. Tolerance 1e-5:
+    # six times the truncation, and 5e4 times finer than the paper's 2.5 vs 3.
     h = 1e-3
     ratios = [solve_pore(PoreParameters(slip=slip_number, relaxation_time=gtau, points=32)).permeability_ratio
               for gtau in (h, 2 * h)]
     slope = (4 * (ratios[0] - 1) - (ratios[1] - 1)) / (2 * h)
     exact = 3.0 if math.isinf(slip_number) else first_order_coefficient(slip_number)
-    assert slope == pytest.approx(exact, abs=1e-4)
+    assert slope == pytest.approx(exact, abs=1e-5)
 
 
 def test_collocation_converges_spectrally():

@@ -21,8 +21,10 @@ on 0 <= x <= L with symmetry F(0) = B(0) = 0, the slip law at the wall
 sigma_xy + xi v_y = 0, i.e. B(L) + xi (H(L) + 1/2) = 0 (H(L) = -1/2 for
 no-slip), and <H> = 1/2, which makes v0 the mean inflow at y = 0 and closes
 the unknown Darcy constant G = -dp/dy / u. The permeability is
-k = <v_y> / (-dp/dy) = 1/G. The SI's printed system lacks the g B/2 and g D
-terms (see the derivation module): it is not what is solved here.
+k = <v_y> / (-dp/dy) = 1/G. The SI's printed system lacks the tau g B/2
+(S_xy) and tau g D (S_yy, u^2) terms (see the derivation module): it is not
+what is solved here. To first order k/k0 = 1 + 3 g tau (no-slip), not the
+paper's 1 + 2.5 g tau (:func:`first_order_coefficient`).
 
 Why these boundary conditions suffice: v_x = F vanishes at both ends, so the
 three stress rows are singular there (the coefficient tau F of the highest
@@ -43,6 +45,15 @@ in the multiplied-out form above, so that the singular ends and tau = 0 (the
 stress rows become algebraic) need no special case. The nonlinear system for
 the six fields and G is solved by Newton's method; the Jacobian is exact,
 by complex-step differentiation of the point-wise rows.
+
+What the solution shows (tests/test_pore_reduced.py, the closing note of
+the issue): k/k0 = 1 + 3 g tau + 2.5 (g tau)^2 + 0.7 (g tau)^3 + ... for
+no-slip, 2.15 at g tau = 0.3; the steady branch ends at g tau = 0.5184
+(no-slip), 0.6536, 0.7346, 0.8342 for L xi/eta = 3, 1, 0.3, always by the
+midline stretching reaching 1. Along the branch the profile v_y/<v_y>
+flattens slightly (1.5 -> 1.47 at the midline for no-slip at g tau = 0.5): the
+1-D ansatz carries no jet; the singular strand of A at x = 0 is the only
+midline structure it has.
 
 Units inside the solver: L = 1, eta = 1 and the time 1/g (or tau, or 1,
 when g = 0), so that only g tau and the slip number L xi / eta remain.
