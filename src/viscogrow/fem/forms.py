@@ -199,7 +199,11 @@ def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, eta_s, 
 
         P = dF_S/dS (stress rows and columns only)
             + int 2 eta_eff sym(grad u) : sym(grad w_v) dx + slip and drag terms
-            + int p q / eta_eff dx
+            - int p q / eta_eff dx
+
+    The pressure block carries the sign of the true Schur complement
+    -B (2 eta_eff K)^{-1} B^T, so that with the Jacobian's off-diagonal blocks
+    (block Gauss-Seidel) the preconditioned spectrum clusters near 1.
     """
     W = w.function_space
     trial = ufl.TrialFunction(W)
@@ -215,7 +219,7 @@ def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, eta_s, 
     for mode in modes:
         eta_eff = eta_eff + mode.c / (mode.a * time.alpha[0] / time.dt + mode.b)
     P += 2 * eta_eff * ufl.inner(ufl.sym(ufl.grad(u)), ufl.sym(ufl.grad(w_v))) * ufl.dx
-    P += p * q / eta_eff * ufl.dx
+    P += -p * q / eta_eff * ufl.dx
     if problem.drag:
         P += _constant(problem.mesh, problem.drag) * ufl.dot(u, w_v) * ufl.dx
     for name, condition in problem.boundary_conditions.items():

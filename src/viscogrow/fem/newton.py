@@ -12,8 +12,9 @@ Jacobian itself is empty (v acts only through S), which is why the flow
 blocks come from the eliminated-stress Schur complement rather than from the
 Jacobian. The split is multiplicative over (stress, velocity, pressure)
 and takes its off-diagonal couplings from the Jacobian (block Gauss-Seidel).
-Blocks: block-Jacobi ILU (stress), algebraic multigrid (velocity), Jacobi
-(pressure mass matrix).
+Blocks: block-Jacobi ILU (stress), conjugate gradients to 1e-2 with
+algebraic multigrid (velocity; a single multigrid cycle lets the outer
+iteration count grow with 1/h), Jacobi (pressure mass matrix).
 
 ``petsc_options`` go verbatim into the solver's options prefix and override
 these defaults (e.g. ``{"snes_monitor": None, "ksp_type": "gmres"}``).
@@ -34,14 +35,14 @@ _prefixes = itertools.count()
 
 MUMPS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
 FIELDSPLIT = {
-    "ksp_type": "fgmres", "ksp_rtol": 1e-10, "ksp_atol": 1e-14, "ksp_max_it": 1000,
+    "ksp_type": "fgmres", "ksp_rtol": 1e-8, "ksp_atol": 1e-14, "ksp_max_it": 1000,
     "ksp_gmres_restart": 200,
     "pc_type": "fieldsplit", "pc_fieldsplit_type": "multiplicative",
     "pc_fieldsplit_off_diag_use_amat": True,
     "fieldsplit_stress_ksp_type": "preonly",
     "fieldsplit_stress_pc_type": "bjacobi",
     "fieldsplit_stress_sub_pc_type": "ilu",
-    "fieldsplit_velocity_ksp_type": "preonly",
+    "fieldsplit_velocity_ksp_type": "cg", "fieldsplit_velocity_ksp_rtol": 1e-2,
     "fieldsplit_velocity_pc_type": "gamg",
     "fieldsplit_pressure_ksp_type": "preonly",
     "fieldsplit_pressure_pc_type": "jacobi",
