@@ -177,3 +177,98 @@ def test_continuation_refuses_bad_values():
         continue_in_gtau(PoreParameters(), [0.2, 0.1])
     with pytest.raises(ValueError, match="growth_rate: expected a number > 0"):
         continue_in_gtau(PoreParameters(growth_rate=0.0), [0.0, 0.1])
+
+
+def model_residual_2d(solution, y, dy=1e-3):
+    """Eq. const-viscoel-grow (steady, D = 2), div v - g and div(S - p I) on the 2-D
+    fields built from ``solution`` at height y, independently of the derivation:
+    tensor algebra in numpy, x-derivatives from a Chebyshev fit of the nodal
+    values, y-derivatives by central differences (exact for the fields, which
+    are at most quadratic in y). Returns (constitutive, continuity, momentum)
+    residuals in units of the stress, velocity and force-density scales."""
+    p = solution.parameters
+    g, tau, eta, L = p.growth_rate, p.relaxation_time, p.viscosity, p.half_width
+    x = solution.x
+
+    def d_dx(values):
+        fit = np.polynomial.Chebyshev.fit(x, values, deg=x.size - 1, domain=(0.0, L))
+        return fit.deriv()(x)
+
+    def tensors(height):
+        f = solution.fields_at(height)
+        S = np.array([[f["S_xx"], f["S_xy"]], [f["S_xy"], f["S_yy"]]])
+        return S, np.array([f["v_x"], f["v_y"]])
+
+    S, v = tensors(y)
+    (S_up, v_up), (S_down, v_down) = tensors(y + dy), tensors(y - dy)
+    dS = np.stack([np.vectorize(d_dx, signature="(n)->(n)")(S), (S_up - S_down) / (2 * dy)])
+    dv = np.stack([np.vectorize(d_dx, signature="(n)->(n)")(v), (v_up - v_down) / (2 * dy)])
+    grad_v = np.einsum("jin->ijn", dv)  # L_ij = d v_i / d x_j
+    identity = np.eye(2)[:, :, None]
+    advection = np.einsum("kn,kijn->ijn", v, dS)
+    LS = np.einsum("ikn,kjn->ijn", grad_v, S)
+    constitutive = (tau * (advection - LS - np.einsum("ijn->jin", LS) + g * S) + S
+                    - eta * (grad_v + np.einsum("ijn->jin", grad_v) - g * identity))
+    continuity = np.trace(grad_v) - g
+    # p = P(x) - G (g y^2 / 2 + v0 y): dp/dy = -G u; dp/dx = d/dx (S_xx + g int B) = C' + g B
+    u = g * y + p.mean_inflow
+    divergence = np.einsum("kkjn->jn", dS)  # (div S)_j = d_k S_kj
+    momentum = divergence - np.array([d_dx(solution.C) + g * solution.B,
+                                      -solution.darcy_constant * u * np.ones_like(x)])
+    velocity = np.abs(v).max()
+    return (np.abs(constitutive).max() / np.abs(S).max(), np.abs(continuity).max() * L / velocity,
+            np.abs(momentum).max() * L / np.abs(S).max())
+
+
+@pytest.mark.parametrize("slip, gtau", [(math.inf, 0.3), (2.0, 0.45), (0.5, 0.0)])
+def test_reduced_fields_solve_the_2d_model(slip, gtau):
+    # an independent check of derivation and embedding together: the 2-D model
+    # equations on the reconstructed fields. Errors: Chebyshev fit derivative
+    # ~1e-11 on 40 smooth points, central differences exact for quadratics up
+    # to rounding / dy ~ 1e-12; tolerance 1e-8 relative to the field scales.
+    params = PoreParameters(half_width=1.5, viscosity=2.0, slip=slip, mean_inflow=0.3,
+                            relaxation_time=gtau / 0.8, growth_rate=0.8, points=40)
+    solution = solve_pore(params)
+    assert solution.converged
+    for y in (0.0, 1.7):
+        constitutive, continuity, momentum = model_residual_2d(solution, y)
+        assert constitutive < 1e-8 and continuity < 1e-8 and momentum < 1e-8, (y, constitutive, continuity, momentum)
+
+
+def test_permeability_ratio_depends_on_gtau_and_slip_number_only():
+    # dimensional analysis: L, eta, g, v0 change, g tau and L xi/eta do not;
+    # the ratio agrees to the Newton tolerance (1e-11), 1e-10 allowed
+    unit = solve_pore(PoreParameters(slip=2.0, relaxation_time=0.35, growth_rate=1.0))
+    scaled = solve_pore(PoreParameters(half_width=0.2, viscosity=7.0, slip=2.0 * 7.0 / 0.2,
+                                       mean_inflow=-3.0, relaxation_time=0.35 / 4.0, growth_rate=4.0))
+    assert unit.converged and scaled.converged
+    assert scaled.permeability_ratio == pytest.approx(unit.permeability_ratio, rel=1e-10)
+    np.testing.assert_allclose(scaled.velocity_profile, unit.velocity_profile, rtol=0, atol=1e-10)
+
+
+def test_si_printed_system_gives_2_5_but_violates_the_2d_model(monkeypatch):
+    # the SI's rows (two advection terms short) solved by the same collocation:
+    # their slope is the paper's 2.5 (Richardson as above; their c3 ~ 6 puts the
+    # truncation at 1.2e-5, hence 5e-5),
+    # and their fields miss eq. const-viscoel-grow by 7 % of the stress at
+    # g tau = 0.3, against 1e-12 for the derived rows: the 2-D check has teeth.
+    from viscogrow.reduced import pore
+
+    derived = pore.ansatz_residuals
+
+    def printed(values, slopes, g, tau, eta, G):
+        rows = list(derived(values, slopes, g, tau, eta, G))
+        B, D = values[2], values[4]
+        rows[2] = rows[2] - tau * g * B / 2
+        rows[4] = rows[4] - tau * g * D
+        return tuple(rows)
+
+    monkeypatch.setattr(pore, "ansatz_residuals", printed)
+    h = 1e-3
+    ratios = [solve_pore(PoreParameters(relaxation_time=gtau, points=32)).permeability_ratio
+              for gtau in (h, 2 * h)]
+    assert (4 * (ratios[0] - 1) - (ratios[1] - 1)) / (2 * h) == pytest.approx(2.5, abs=5e-5)
+    solution = solve_pore(PoreParameters(half_width=1.5, viscosity=2.0, mean_inflow=0.3,
+                                         relaxation_time=0.3 / 0.8, growth_rate=0.8, points=40))
+    assert solution.converged
+    assert model_residual_2d(solution, 0.0)[0] > 0.05
