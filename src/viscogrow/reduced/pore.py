@@ -32,10 +32,10 @@ derivative vanishes). At the wall the stress is carried into the pore
 (F < 0) and only the regular solution is bounded: the row itself, evaluated
 at x = L, is the condition. At the midline the streamlines meet, and a
 solution A = A_reg + K x^p appears, p = (1 - 2 g tau H(0)) / (g tau (H(0) - 1/2)):
-the birefringent strand of a stagnation line. It is bounded while the
+the birefringent strand of a stagnation line. It is bounded only while the
 midline stretching 2 g tau H(0) < 1 (the frictionless channel's g tau < 1,
-where H = 1/2) and then leaves the flow unchanged: A enters neither momentum
-equation. The shear row's coefficient of H' is -(eta + tau C) = -eta B_e,xx
+where H = 1/2), and bounded or not it leaves the flow unchanged: A enters
+neither momentum equation. The shear row's coefficient of H' is -(eta + tau C) = -eta B_e,xx
 (the conformation B_e = I + S/mu): it vanishes where the xx-stretch of the
 conformation does, a second singular point of the system.
 
@@ -46,14 +46,16 @@ stress rows become algebraic) need no special case. The nonlinear system for
 the six fields and G is solved by Newton's method; the Jacobian is exact,
 by complex-step differentiation of the point-wise rows.
 
-What the solution shows (tests/test_pore_reduced.py, the closing note of
-the issue): k/k0 = 1 + 3 g tau + 2.5 (g tau)^2 + 0.7 (g tau)^3 + ... for
-no-slip, 2.15 at g tau = 0.3; the steady branch ends at g tau = 0.5184
-(no-slip), 0.6536, 0.7346, 0.8342 for L xi/eta = 3, 1, 0.3, always by the
-midline stretching reaching 1. Along the branch the profile v_y/<v_y>
-flattens slightly (1.5 -> 1.47 at the midline for no-slip at g tau = 0.5): the
-1-D ansatz carries no jet; the singular strand of A at x = 0 is the only
-midline structure it has.
+What the solution shows (measured with this module): for no-slip
+k/k0 = 1 + 3 g tau + 2.5 (g tau)^2 + 0.7 (g tau)^3 + ... (cubic fit on
+g tau <= 0.04), 1.326 at g tau = 0.1, 2.150 at 0.3; the steady branch ends at
+g tau = 0.5184 (no-slip), 0.6536, 0.7346, 0.8342 for L xi/eta = 3, 1, 0.3,
+each time by the midline stretching reaching 1. The flow fields alone
+(F, H, B, C, D and k, which never see A) continue beyond, with k/k0 -> inf
+as g tau -> 1 (23 at 0.998, no-slip) and the profile tending to a plug.
+Along the steady branch v_y/<v_y> at the midline falls from 1.5 to 1.47
+(no-slip, g tau = 0.5): the 1-D ansatz carries no jet; its only midline
+structure is the singular strand of A.
 
 Units inside the solver: L = 1, eta = 1 and the time 1/g (or tau, or 1,
 when g = 0), so that only g tau and the slip number L xi / eta remain.
@@ -68,9 +70,6 @@ import numpy as np
 
 from ..material import MaxwellMode
 from ..reference import darcy_permeability
-
-FIELDS = ("F", "H", "B", "C", "D", "A")
-
 
 def ansatz_residuals(values, slopes, growth_rate, relaxation_time, viscosity, darcy_constant):
     """The six rows of the module docstring, point-wise (numbers, arrays or sympy).
@@ -145,7 +144,8 @@ class PoreSolution:
     ``midline_stretching`` = 2 g tau H(0): the midline normal stress A is
     bounded only while it is < 1. ``min_conformation_xx`` = min_x (1 + C/mu),
     the xx-component of the conformation B_e, which must stay > 0.
-    ``message`` says why Newton stopped when ``converged`` is False.
+    When ``converged`` is False, ``message`` says why: Newton failed, or
+    its solution is not a steady state (see :func:`solve_pore`).
     """
 
     parameters: PoreParameters
@@ -248,13 +248,15 @@ class _Collocation:
         J = np.zeros((6 * n + 1, 6 * n + 1))
         args = (self.growth_rate, self.relaxation_time, 1.0)
         for k in range(6):
-            for kind in (values, slopes):
-                kind[k] += 1j * step
+            for with_respect_to_slope in (False, True):
+                perturbed = slopes if with_respect_to_slope else values
+                perturbed[k] += 1j * step
                 partial = np.imag(np.array(ansatz_residuals(values, slopes, *args, z[-1]))) / step
-                kind[k] -= 1j * step
-                block = np.diag if kind is values else (lambda d: d[:, None] * self.derivative)
+                perturbed[k] -= 1j * step
                 for m in range(6):
-                    J[m * n:(m + 1) * n, k * n:(k + 1) * n] += block(partial[m])
+                    J[m * n:(m + 1) * n, k * n:(k + 1) * n] += (
+                        partial[m][:, None] * self.derivative if with_respect_to_slope
+                        else np.diag(partial[m]))
         partial = np.imag(np.array(ansatz_residuals(values, slopes, *args, z[-1] + 1j * step))) / step
         J[:6 * n, -1] = partial.ravel()
         # the replaced rows of :meth:`residual`
