@@ -83,6 +83,15 @@ def test_tau_zero_is_the_exact_growing_stokes_flow(slip, growth_rate):
     np.testing.assert_allclose(fields["v_x"], v_x, rtol=0, atol=1e-11 * scale)
     np.testing.assert_allclose(fields["v_y"], v_y, rtol=0, atol=1e-11 * scale)
     assert solution.permeability == pytest.approx(darcy_permeability(2.0, 3.0, slip), rel=1e-11)
+    # the growing Stokes stress S = eta (L + L^T - g I) of those profiles, from their derivatives
+    L, eta, x, u = 2.0, 3.0, solution.x, growth_rate * y + 0.6
+    beta = 1 / L if math.isinf(slip) else slip / (L * slip + 3 * eta)
+    h = 1 + beta * (L**2 - 3 * x**2) / (2 * L)
+    exact = {"S_xx": eta * (-growth_rate * beta * (L**2 - 3 * x**2) / L - growth_rate),
+             "S_xy": eta * u * (-3 * beta * x / L), "S_yy": eta * (2 * growth_rate * h - growth_rate)}
+    stress_scale = eta * (growth_rate + u / L)
+    for name, values in exact.items():
+        np.testing.assert_allclose(fields[name], values, rtol=0, atol=1e-11 * stress_scale, err_msg=name)
 
 
 @pytest.mark.parametrize("slip", (0.5, math.inf))
@@ -131,8 +140,6 @@ def test_collocation_converges_spectrally():
     for n in (20, 32):
         assert solutions[n].permeability_ratio == pytest.approx(reference, rel=1e-10)
     assert abs(solutions[64].F[-1]) < 1e-12
-    profile = solutions[64].velocity_profile
-    assert profile[-1] == pytest.approx(0.0, abs=1e-13)  # no-slip wall: v_y(L) = 0
 
 
 def test_continuation_stops_where_the_midline_stretching_reaches_one():

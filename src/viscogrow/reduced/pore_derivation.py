@@ -31,8 +31,8 @@ Findings (all checked by the functions below):
   printed as g B H, and the S_yy (u^2) equation lacks + tau g D. Both are the
   1/2 of v_y = u (H + 1/2) in v_y d_y S (d_y u = g), as if the printed system
   had been derived for v_y = u H. The remaining printed equations agree (the
-  SI's B'' + 2 g D' = 0 is the y-derivative of the Darcy constant above,
-  multiplied by g, which hides it at g = 0);
+  SI's g B'' + 2 g^2 D' = 0 is g times the x-derivative of B' + 2 g D = -G,
+  which loses it at g = 0);
 - the consequence (:func:`first_order_coefficient`): to first order in g tau,
   k/k0 = 1 + g tau s (6 - 3 s), s = L xi / (L xi + 3 eta), i.e. 1 + 3 g tau
   for no-slip. The SI's printed system gives exactly the paper's eq.
@@ -99,7 +99,7 @@ def constitutive_residual(upper_convected: bool = True):
 
 def powers_of_axial_velocity(expression):
     """{power of u: coefficient} of an expression in y, with y = (u - v0)/g."""
-    x, y, v0, _, _, fields = ansatz()
+    _, y, v0, _, _, _ = ansatz()
     g = model_symbols()[0]
     u = sp.Symbol("u")
     collected = sp.collect(sp.expand(expression.subs(y, (u - v0) / g)), u, evaluate=False)
