@@ -140,3 +140,20 @@ def test_probe_and_xdmf_fields(channel, tmp_path):
     text = path.read_text()
     assert 'Name="excess_stress"' in text and 'Name="pressure"' in text
     assert text.count("<Time Value") == 3 * 2  # three fields at two times
+
+
+def test_adaptive_bdf2_steps_grow_as_the_transient_decays(channel):
+    """Adaptive BDF2 (tolerance 1e-4) over 10 tau at g tau = 0.5 starting from dt = 0.01 tau.
+
+    The controller bounds the local curvature error of S per step by 1e-4 of
+    max |S|; the global error of sigma_xx stays below that (measured 1.8e-5 of
+    max |sigma_xx|; bound 1e-4). As the transient decays (rates 1.5/tau and
+    0.5/tau) the steps lengthen: measured 0.01 tau -> 0.2 tau; asserted > 10x."""
+    material = Material((MaxwellMode.from_parameters(mu=MU, tau=TAU),))
+    result = solve_channel(channel, 0.5 / TAU, end_time=10 * TAU, dt=0.01 * TAU,
+                           adaptive=True, time_tolerance=1e-4)
+    exact = channel_sigma_xx(result.t, 0.5 / TAU, material)
+    assert np.max(np.abs(wall_stress(result) - exact)) < 1e-4 * np.max(np.abs(exact))
+    assert result.t[-1] == pytest.approx(10 * TAU, rel=1e-12)
+    steps = result.diagnostics["dt"]
+    assert steps[-2] > 10 * steps[0]
