@@ -7,7 +7,6 @@ and what remains is the time-stepping error: the tests measure it.
 """
 from __future__ import annotations
 
-import math
 
 import h5py
 import numpy as np
