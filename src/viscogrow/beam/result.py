@@ -65,14 +65,18 @@ class BeamResult:
         return int(np.count_nonzero(np.abs(self.snap_jumps) > SNAP_ANGLE))
 
     def shape(self, theta: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Centreline (x, y) of the profile theta(s) taken at time t.
+        """Centreline (x, y) of the profile theta(s) taken at time t (see centreline)."""
+        return centreline(self.s, theta, math.exp(self.parameters.growth_rate * t))
 
-        x(s) = e^{g t} int_0^s cos(theta) ds', y(s) = e^{g t} int_0^s sin(theta) ds'
-        (the material arclength has grown by e^{g t}); trapezoidal rule, origin at
-        the end s = 0.
-        """
-        stretch = math.exp(self.parameters.growth_rate * t)
-        ds = np.diff(self.s)
-        x = np.concatenate([[0.0], np.cumsum(0.5 * ds * (np.cos(theta[1:]) + np.cos(theta[:-1])))])
-        y = np.concatenate([[0.0], np.cumsum(0.5 * ds * (np.sin(theta[1:]) + np.sin(theta[:-1])))])
-        return stretch * x, stretch * y
+
+def centreline(s: np.ndarray, theta: np.ndarray, stretch: float) -> tuple[np.ndarray, np.ndarray]:
+    """Centreline (x, y) of theta(s), s the initial arclength, after the material
+    arclength has grown by ``stretch`` = e^{g t}:
+
+        x(s) = e^{g t} int_0^s cos(theta) ds',  y(s) = e^{g t} int_0^s sin(theta) ds'
+
+    by the trapezoidal rule, origin at the end s = 0."""
+    ds = np.diff(s)
+    x = np.concatenate([[0.0], np.cumsum(0.5 * ds * (np.cos(theta[1:]) + np.cos(theta[:-1])))])
+    y = np.concatenate([[0.0], np.cumsum(0.5 * ds * (np.sin(theta[1:]) + np.sin(theta[:-1])))])
+    return stretch * x, stretch * y

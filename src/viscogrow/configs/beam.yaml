@@ -4,7 +4,7 @@ model: full
 material: {mu: 1.0, tau: 1.0}
 growth: {rate: 1.0}           # g = 1: time in units of 1/g, g*tau = tau
 time: {end: 5.0, dt: 0.001}   # T = 5/g
-beam: {length: 1.0, bending_modulus: 1.0, nodes: 80, scheme: euler, constraint: spring}
+beam: {length: 1.0, bending_modulus: 1.0, nodes: 80, scheme: trapezoid, constraint: spring}
 output: {dir: results/beam}
 sweep:
   material.tau: [0.1, 0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 5, 7, 10, 15, 20, 50, 100]

@@ -125,9 +125,7 @@ def _full_result(result) -> RunResult:
               "profiles": {"s": result.s, "theta": result.theta_profiles,
                            "t": result.t, "final_theta": result.final_theta}}
     attrs = {f"beam_{f.name}": getattr(parameters, f.name) for f in fields(parameters)}
-    attrs["symmetry_note"] = ("solved on the half beam s >= L0/2 by antisymmetry, "
-                              "theta(L0 - s) = -theta(s); profiles hold the whole beam"
-                              if result.symmetry == "antisymmetric" else "whole beam solved")
+    attrs["symmetry_note"] = result.symmetry + " (profiles always hold the whole beam)"
     return RunResult(series, summary, groups, attrs)
 
 
@@ -210,7 +208,7 @@ def _figures_full(study, runs, folder) -> None:
 def _snap_shapes(axes, runs) -> None:
     """(c) the beam just before and after the first snap with |Delta theta| > pi/2,
     in the run closest to g tau = 1."""
-    from ..beam.result import SNAP_ANGLE
+    from ..beam.result import SNAP_ANGLE, centreline
 
     candidates = [(abs(math.log(r.summary["weissenberg"])), r) for _, r in runs
                   if "snaps" in r.groups and np.any(np.abs(r.groups["snaps"]["snap_jumps"]) > SNAP_ANGLE)]
@@ -221,13 +219,12 @@ def _snap_shapes(axes, runs) -> None:
     snaps = result.groups["snaps"]
     first = int(np.argmax(np.abs(snaps["snap_jumps"]) > SNAP_ANGLE))
     s, t_snap = result.groups["profiles"]["s"], snaps["snap_times"][first]
-    stretch = math.exp(result.attrs["beam_growth_rate"] * t_snap) / result.attrs["beam_length"]
+    stretch = math.exp(result.attrs["beam_growth_rate"] * t_snap)
+    length = result.attrs["beam_length"]
     for theta, colour, label in ((snaps["profiles_before"][first], "C0", "before"),
                                  (snaps["profiles_after"][first], "C3", "after")):
-        ds = np.diff(s)
-        x = np.concatenate([[0], np.cumsum(0.5 * ds * (np.cos(theta[1:]) + np.cos(theta[:-1])))])
-        y = np.concatenate([[0], np.cumsum(0.5 * ds * (np.sin(theta[1:]) + np.sin(theta[:-1])))])
-        axes.plot(stretch * x, stretch * y, color=colour, label=label)
+        x, y = centreline(s, theta, stretch)
+        axes.plot(x / length, y / length, color=colour, label=label)
     axes.legend(fontsize=7, title=f"gτ = {result.summary['weissenberg']:g}, t = {t_snap:.3g}",
                 title_fontsize=7)
 
