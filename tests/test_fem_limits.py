@@ -219,3 +219,33 @@ def test_two_equal_modes_are_one_mode(channel):
     exact = channel_sigma_xx(result.t, g, mixed)
     assert np.max(np.abs(result.diagnostics["sigma_nn_wall_right"] - exact)) \
         < 1e-6 * np.max(np.abs(exact))
+
+
+def test_newton_krylov_option_reproduces_lu():
+    """linear_solver="fieldsplit" (FGMRES, rtol 1e-8, block Gauss-Seidel preconditioner)
+    gives the MUMPS solution of a viscoelastic (g tau = 0.1) Navier-slip pore flow.
+
+    Each Newton step is solved to a relative residual of 1e-8 and Newton itself
+    to 1e-10, so the fields agree to about 1e-8 of their size; bound 1e-6."""
+    mode = MaxwellMode.from_parameters(mu=5.0, tau=0.2)
+    results = {}
+    for solver in ("mumps", "fieldsplit"):
+        mesh, facet_tags, names = channel_mesh(HALF_WIDTH, LENGTH, 0.25)
+        x = ufl.SpatialCoordinate(mesh)
+        inflow = ufl.as_vector(navier_slip_channel_flow(x[0], x[1], HALF_WIDTH, ETA, 2.0, 0.5,
+                                                        MEAN_INFLOW)[:2])
+        wall = BoundaryCondition("navier_slip", slip=2.0)
+        problem = FEMProblem(mesh, facet_tags, names, Material((mode,)), Expression.parse(0.5),
+                             {"wall_left": wall, "wall_right": wall,
+                              "bottom": BoundaryCondition("inflow", velocity=lambda x, t: inflow),
+                              "top": BoundaryCondition("traction_free")},
+                             end_time=0.2, dt=0.05, linear_solver=solver)
+        results[solver] = solve_fem(problem)
+    assert np.all(results["fieldsplit"].diagnostics["ksp_iterations"]
+                  > results["fieldsplit"].diagnostics["newton_iterations"])  # really iterative
+    for field in ("velocity", "pressure"):
+        direct = getattr(results["mumps"], field).x.array
+        iterative = getattr(results["fieldsplit"], field).x.array
+        assert np.max(np.abs(iterative - direct)) < 1e-6 * np.max(np.abs(direct)), field
+    direct, iterative = results["mumps"].stresses[0].x.array, results["fieldsplit"].stresses[0].x.array
+    assert np.max(np.abs(iterative - direct)) < 1e-6 * np.max(np.abs(direct))
