@@ -7,14 +7,17 @@ and what remains is the time-stepping error: the tests measure it.
 """
 from __future__ import annotations
 
-
+import dolfinx
 import h5py
 import numpy as np
 import pytest
+import ufl
+from dolfinx import fem
 
+from viscogrow import compat
 from viscogrow.expressions import Expression
 from viscogrow.fem import BoundaryCondition, FEMProblem, solve_fem
-from viscogrow.geometry import channel_mesh
+from viscogrow.geometry import channel_mesh, layer_mesh, read_msh
 from viscogrow.material import Material, MaxwellMode
 from viscogrow.reduced.channel import integrate_channel
 from viscogrow.reference import (channel_growth_exponent, channel_sigma_xx,
@@ -156,3 +159,34 @@ def test_adaptive_bdf2_steps_grow_as_the_transient_decays(channel):
     assert result.t[-1] == pytest.approx(10 * TAU, rel=1e-12)
     steps = result.diagnostics["dt"]
     assert steps[-2] > 10 * steps[0]
+
+
+def test_msh_file_gives_the_same_channel(tmp_path):
+    """A channel saved as .msh and read back has the same named boundaries, the same
+    mesh and the same sigma_xx (to round-off: identical discrete problems)."""
+    path = tmp_path / "channel.msh"
+    built = channel_mesh(half_width=1.0, length=2.0, mesh_size=1.0, msh_path=str(path))
+    read = read_msh(str(path))
+    assert read[2] == built[2]
+    count = lambda mesh: mesh.topology.index_map(mesh.topology.dim).size_global
+    assert count(read[0]) == count(built[0])
+    results = [solve_channel(mesh, 0.9 / TAU, end_time=0.5 * TAU, dt=0.05 * TAU)
+               for mesh in (built, read)]
+    assert np.allclose(wall_stress(results[0]), wall_stress(results[1]), rtol=1e-12, atol=0)
+
+
+def test_graded_layer_mesh_names_and_grading():
+    """The layer builder names its walls and refines towards them: the smallest cells
+    touch the walls (element size wall_mesh_size = 0.05 there, mesh_size = 0.5 inside)."""
+    mesh, facet_tags, names = layer_mesh(length=4.0, thickness=1.0, mesh_size=0.5,
+                                         wall_mesh_size=0.05, grading_distance=1.0)
+    assert set(names) == {"wall_left", "wall_right", "top", "bottom"}
+    tdim = mesh.topology.dim
+    cells = np.arange(mesh.topology.index_map(tdim).size_local, dtype=np.int32)
+    cell_space = compat.function_space(mesh, compat.element(mesh, "DG", 0))
+    areas = fem.assemble_vector(fem.form(ufl.TestFunction(cell_space) * ufl.dx)).array
+    dofs = np.array([cell_space.dofmap.cell_dofs(cell)[0] for cell in cells])
+    sizes = np.sqrt(2 * areas[dofs])  # leg of the right triangle of that area
+    midpoints = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)
+    near_wall = np.minimum(midpoints[:, 0], 4.0 - midpoints[:, 0]) < 0.1
+    assert sizes[near_wall].max() < 0.2 < sizes[~near_wall].max()

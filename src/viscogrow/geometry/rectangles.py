@@ -64,24 +64,27 @@ def _rectangle(gmsh, x0: float, y0: float, width: float, height: float,
     gmsh.model.mesh.setOrder(order)
 
 
-def _mesh_rectangle(comm, *rectangle):
+def _mesh_rectangle(comm, msh_path, *rectangle):
     with gmsh_session(comm) as gmsh:
         if comm.rank == MESHING_RANK:
             _rectangle(gmsh, *rectangle)
+            if msh_path is not None:
+                gmsh.write(str(msh_path))
         return model_to_mesh(gmsh, comm, gdim=2)
 
 
 def channel_mesh(half_width: float, length: float, mesh_size: float,
                  wall_mesh_size: float | None = None, grading_distance: float | None = None,
-                 order: int = 1, comm: MPI.Comm = MPI.COMM_WORLD):
-    """(mesh, facet_tags, names) of the channel [-W, W] x [0, H]."""
-    return _mesh_rectangle(comm, -half_width, 0.0, 2.0 * half_width, length,
+                 order: int = 1, comm: MPI.Comm = MPI.COMM_WORLD, msh_path: str | None = None):
+    """(mesh, facet_tags, names) of the channel [-W, W] x [0, H]; ``msh_path`` also saves
+    the Gmsh mesh (for :func:`read_msh` or inspection)."""
+    return _mesh_rectangle(comm, msh_path, -half_width, 0.0, 2.0 * half_width, length,
                            mesh_size, wall_mesh_size, grading_distance, order)
 
 
 def layer_mesh(length: float, thickness: float, mesh_size: float,
                wall_mesh_size: float | None = None, grading_distance: float | None = None,
-               order: int = 1, comm: MPI.Comm = MPI.COMM_WORLD):
+               order: int = 1, comm: MPI.Comm = MPI.COMM_WORLD, msh_path: str | None = None):
     """(mesh, facet_tags, names) of the layer [0, length] x [-h/2, h/2] between walls."""
-    return _mesh_rectangle(comm, 0.0, -0.5 * thickness, length, thickness,
+    return _mesh_rectangle(comm, msh_path, 0.0, -0.5 * thickness, length, thickness,
                            mesh_size, wall_mesh_size, grading_distance, order)
