@@ -41,14 +41,35 @@ def test_beam_fig1_outputs(tmp_path):
     assert (out / "beam_fig1.png").stat().st_size > 30_000
 
 
-def test_darcy_permeability_is_k0(tmp_path):
-    out, h5 = run(tmp_path, "darcy")
+def test_porous_viscous_permeability_is_k0(tmp_path):
+    out, h5 = run(tmp_path, "porous-viscous")
     with h5:
         assert np.all(h5["summary/k_growing_viscous_relative_error"][()] < 1e-12)
         assert np.all(h5["summary/k_viscous_relative_error"][()] < 1e-12)
         # at g tau -> 0 the paper's first-order curve starts at k/k0 = 1
-        assert h5["runs/0/first_order/k_ratio"][0] == 1.0
+        assert h5["runs/0/first_order/k_ratio_paper"][0] == 1.0
     assert (out / "permeability.png").exists()
+
+
+def test_porous_reduced_permeability_rises_with_gtau(tmp_path):
+    """The derived 1-D model: k/k0 = 1 + 3 g tau + O((g tau)^2) for no-slip (exact slope
+    from the derivation; the quadratic coefficient ~2.5 bounds the deviation at 0.05
+    by ~7e-3), increasing along the branch, and beyond the end of the steady branch
+    (g tau = 0.518, no-slip) the run fails with the reason and keeps the branch."""
+    out, h5 = run(tmp_path, "porous-reduced", "--set", "sweep={material.tau: [0.05, 0.3]}")
+    with h5:
+        ratio = h5["summary/k_ratio"][()]
+        assert abs(ratio[0] - (1 + 3 * 0.05)) < 1e-2
+        assert ratio[1] > ratio[0] > 1
+        assert h5["summary/first_order_coefficient"][0] == 3.0
+    beyond = run_cli("run", "porous-reduced", "--out", str(tmp_path / "beyond"),
+                     "--set", "sweep={material.tau: [0.6]}")
+    assert beyond.returncode == 1 and "no steady state beyond g tau = 0.518" in beyond.stderr
+    with h5py.File(tmp_path / "beyond" / "results.h5", "r") as failed:
+        assert failed.attrs["status"] == "failed"
+        assert failed["runs/0"].attrs["status"] == "failed"
+        # the last converged continuation point: within one step (0.02) below the end
+        assert 0.518 - 0.02 <= failed["runs/0/summary/end_of_branch"][()] < 0.5184
 
 
 def test_wrinkle_peaks_at_intermediate_gtau(tmp_path):

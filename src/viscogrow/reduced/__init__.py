@@ -1,5 +1,7 @@
 """Mesh-free reduced models: scenes whose answer is a system of ODEs.
 
 - :mod:`.channel`: the two stress ODEs of the frictionless channel;
-- :mod:`.wrinkle`: the m_xx, m_yy, Y_k system of the wrinkling layer.
+- :mod:`.wrinkle`: the m_xx, m_yy, Y_k system of the wrinkling layer;
+- :mod:`.pore`: the SI's 1-D ansatz for a growing viscoelastic fluid in a pore
+  (its ODEs derived in :mod:`.pore_derivation`).
 """

@@ -1,0 +1,209 @@
+"""Growth in a porous medium: a pore of width 2L with Navier-slip walls (SI,
+"Viscoelastic Growing Matter in a Channel"); Darcy's law <v> = -k grad p.
+
+Models, one scene at every fidelity:
+
+- ``viscous``: the growing Stokes fluid (tau -> 0) has exact profiles v_x(x),
+  v_y(x, y), p(x, y) (:func:`viscogrow.reference.navier_slip_channel_flow`; the
+  SI's printed ones hold only for xi -> inf). The permeability is measured
+  from them, the cross-section mean of v_y over -dp/dy, for the non-growing
+  and the growing fluid: both equal k0 = L/xi + L^2/(3 eta).
+- ``reduced``: the SI's 1-D ansatz for the growing viscoelastic fluid, its six
+  ODEs derived from the model (:mod:`viscogrow.reduced.pore`), solved by
+  collocation and continued in g tau from 0 up to the run's g tau (or to where
+  the steady state ceases to exist, which is reported). To first order
+  k/k0 = 1 + c g tau with c = 3 s (2 - s), s = L xi / (L xi + 3 eta): c = 3 for
+  no-slip, not the paper's 2.5 (the SI's printed system lacks two terms).
+
+Beside both, the paper's first-order prediction k/k0(g tau), eq.
+``darcy-visc`` in the ratio form of DESIGN.md, is drawn and labelled as such.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..config import NonNegativeNumber, PositiveNumber, Section as _Base
+from ..outputs import RunContext, RunResult, finish_legend, new_figure, save_figure
+
+NAME = "porous"
+DESCRIPTION = "Navier-slip pore: permeability rises only with growth AND viscoelasticity"
+MODELS = {"viscous": "closed-form growing Stokes profiles: k = k0 with and without growth",
+          "reduced": "the SI's 1-D ansatz (six ODEs, derived here), continued in g tau"}
+DEFAULT_MODEL = "reduced"
+
+
+class Section(_Base):
+    """``porous:`` section.
+
+    half_width: L; slip: Navier coefficient xi (.inf = no-slip); mean_inflow: v0,
+    the mean axial velocity at y = 0; points: samples across the pore (viscous)
+    or collocation points (reduced; spectral, 32 reach rounding);
+    weissenberg_max: right end of the paper's first-order curve (its denominator
+    vanishes near g tau ~ 0.4); continuation_step: g tau step of the reduced
+    model's continuation from 0.
+    """
+
+    half_width: PositiveNumber = 1.0
+    slip: float = math.inf
+    mean_inflow: NonNegativeNumber = 1.0
+    points: int = 32
+    weissenberg_max: PositiveNumber = 0.35
+    continuation_step: PositiveNumber = 0.02
+
+
+def check(config) -> tuple[str, str] | None:
+    section = config.porous
+    if not section.slip > 0:
+        return "porous.slip", f"expected a number > 0 or .inf (no-slip), got {section.slip!r}"
+    if section.points < 8:
+        return "porous.points", f"expected an integer >= 8, got {section.points}"
+    if not config.growth.expression.is_constant or config.growth.expression.value() < 0:
+        return "growth.rate", "the porous scene needs a uniform growth rate >= 0 (a number)"
+    material = config.material.to_material()
+    if len(material.modes) != 1:
+        return "material.modes", "the porous scene models one Maxwell mode"
+    if math.isinf(material.modes[0].viscosity):
+        return "material.tau", "a pore needs a finite viscosity eta = mu tau (tau < .inf)"
+    return None
+
+
+def _first_order_curves(section, eta: float) -> dict[str, np.ndarray]:
+    """The paper's eq. darcy-visc and the derived first-order line 1 + c g tau."""
+    from ..reduced.pore import first_order_coefficient
+    from ..reference import darcy_first_order_ratio
+
+    gtau = np.linspace(0.0, section.weissenberg_max, 200)
+    slip_number = section.half_width * section.slip / eta
+    coefficient = float(first_order_coefficient(None if math.isinf(slip_number) else slip_number))
+    return {"weissenberg": gtau,
+            "k_ratio_paper": darcy_first_order_ratio(gtau, section.half_width, eta, section.slip),
+            "k_ratio_derived": 1.0 + coefficient * gtau, "coefficient_derived": coefficient}
+
+
+def run(config, model: str, context: RunContext) -> RunResult:
+    return (_run_reduced if model == "reduced" else _run_viscous)(config, context)
+
+
+def _permeability(flow, half_width: float, y: float) -> float:
+    """k = <v_y>(y) / (-dp/dy)(y) from the profiles: Gauss mean, central difference."""
+    nodes, weights = np.polynomial.legendre.leggauss(12)
+    mean_v = 0.5 * float(np.sum(weights * flow(half_width * nodes, y)[1]))
+    h = 1e-3 * max(half_width, 1.0)
+    dpdy = (flow(np.array([0.0]), y + h)[2][0] - flow(np.array([0.0]), y - h)[2][0]) / (2 * h)
+    return mean_v / -dpdy
+
+
+def _run_viscous(config, context: RunContext) -> RunResult:
+    from ..reference import darcy_permeability, navier_slip_channel_flow
+
+    section = config.porous
+    mode = config.material.to_material().modes[0]
+    eta, L, slip, v0 = mode.viscosity, section.half_width, section.slip, section.mean_inflow
+    g = config.growth.expression.value()
+    x = np.linspace(-L, L, section.points)
+
+    def flow(growth):
+        return lambda xs, y: navier_slip_channel_flow(xs, y, L, eta, slip, growth, v0)
+
+    k0 = darcy_permeability(L, eta, slip)
+    k_viscous = _permeability(flow(0.0), L, 0.0)
+    k_growing = _permeability(flow(g), L, 0.5 * L)
+    vx, vy, p = navier_slip_channel_flow(x, 0.0, L, eta, slip, g, v0)
+    curves = _first_order_curves(section, eta)
+    summary = {"k0": k0, "k_viscous": k_viscous, "k_growing_viscous": k_growing,
+               "permeability": k_growing, "k_ratio": k_growing / k0,
+               "k_growing_viscous_relative_error": abs(k_growing / k0 - 1),
+               "k_viscous_relative_error": abs(k_viscous / k0 - 1),
+               "weissenberg": 0.0, "first_order_coefficient": curves.pop("coefficient_derived")}
+    groups = {"profiles": {"x": x, "v_x": vx, "v_y": vy, "p": p,
+                           "v_y_over_mean": vy / v0 if v0 else vy},
+              "first_order": curves}
+    return RunResult(summary=summary, groups=groups,
+                     attrs={"profiles_note": "profiles at y = 0; v0 = mean axial velocity at y = 0"})
+
+
+def _run_reduced(config, context: RunContext) -> RunResult:
+    from ..outputs import SceneFailure
+    from ..reduced.pore import PoreParameters, continue_in_gtau
+    from ..reference import darcy_permeability
+
+    section = config.porous
+    mode = config.material.to_material().modes[0]
+    g = config.growth.expression.value()
+    parameters = PoreParameters(half_width=section.half_width, viscosity=mode.viscosity,
+                                slip=section.slip, mean_inflow=section.mean_inflow,
+                                relaxation_time=mode.relaxation_time, growth_rate=g,
+                                points=section.points)
+    target = parameters.gtau
+    steps = np.arange(0.0, target, section.continuation_step).tolist() + [target]
+    branch = continue_in_gtau(parameters, steps if g > 0 else [0.0])
+    converged = [s for s in branch if s.converged]
+    k0 = darcy_permeability(section.half_width, mode.viscosity, section.slip)
+    groups = {"branch": {"weissenberg": np.array([s.parameters.gtau for s in converged]),
+                         "k_ratio": np.array([s.permeability_ratio for s in converged])},
+              "first_order": _first_order_curves(section, mode.viscosity)}
+    coefficient = groups["first_order"].pop("coefficient_derived")
+    if not branch[-1].converged:
+        # end_of_branch: the last converged continuation point (the message has the
+        # end located by bisection)
+        partial = RunResult(summary={"k0": k0, "first_order_coefficient": coefficient,
+                                     "end_of_branch": float(groups["branch"]["weissenberg"][-1])
+                                     if converged else 0.0}, groups=groups)
+        raise SceneFailure(f"g tau = {target:g}: {branch[-1].message}", partial)
+    solution = branch[-1]
+    x = np.concatenate([-solution.x[::-1], solution.x[1:]])  # the whole pore, by symmetry
+
+    def whole(values, odd=False):
+        return np.concatenate([(-1 if odd else 1) * values[::-1], values[1:]])
+
+    groups["profiles"] = {"x": x, "v_x": whole(solution.F, odd=True),
+                          "v_y_over_mean": whole(solution.velocity_profile),
+                          "A": whole(solution.A), "B": whole(solution.B, odd=True),
+                          "C": whole(solution.C), "D": whole(solution.D)}
+    summary = {"k0": k0, "permeability": solution.permeability,
+               "k_ratio": solution.permeability_ratio, "weissenberg": target,
+               "first_order_coefficient": coefficient,
+               "k_ratio_first_order_paper": float(np.interp(
+                   target, groups["first_order"]["weissenberg"], groups["first_order"]["k_ratio_paper"]))
+               if target <= section.weissenberg_max else math.nan,
+               "midline_stretching": solution.midline_stretching,
+               "newton_iterations": solution.iterations}
+    return RunResult(summary=summary, groups=groups)
+
+
+def figures(study, runs, folder) -> None:
+    fig, (profiles, ratio) = new_figure(2)
+    for run, (_, result) in zip(study.runs, runs):
+        if "profiles" in result.groups:
+            prof = result.groups["profiles"]
+            label = (f"gτ = {result.summary['weissenberg']:g}" if study.model == "reduced"
+                     else f"g = {run.config.growth.expression.value():g}")
+            profiles.plot(prof["x"], prof["v_y_over_mean"], label=label)
+        if "branch" in result.groups:
+            branch = result.groups["branch"]
+            ratio.plot(branch["weissenberg"], branch["k_ratio"], "C0-", lw=1)
+            if "k_ratio" in result.summary:
+                ratio.plot(result.summary["weissenberg"], result.summary["k_ratio"], "C0o")
+        elif "k_ratio" in result.summary:
+            ratio.plot(0.0, result.summary["k_ratio"], "ko")
+    if runs and "first_order" in runs[0][1].groups:
+        curve = runs[0][1].groups["first_order"]
+        ratio.plot(curve["weissenberg"], curve["k_ratio_paper"], "C3--",
+                   label="paper's first-order prediction, eq. darcy-visc")
+        ratio.plot(curve["weissenberg"], curve["k_ratio_derived"], "k:",
+                   label=f"first order derived from the model, 1 + {runs[0][1].summary.get('first_order_coefficient', 3):.3g} gτ")
+    ratio.plot([], [], "C0o-" if study.model == "reduced" else "ko",
+               label="reduced 1-D model" if study.model == "reduced" else "growing Stokes (exact)")
+    profiles.set(xlabel="x", ylabel="v_y / <v_y>", title="axial velocity across the pore")
+    ratio.set(xlabel="gτ", ylabel="k / k0", ylim=(0.9, None), title="pore permeability")
+    finish_legend(profiles)
+    finish_legend(ratio)
+    save_figure(fig, folder / "permeability.png")
+
+
+def headline(config, result: RunResult) -> tuple[str, float, float | None]:
+    """The permeability; exactly k0 in the viscous model."""
+    exact = result.summary["k0"] if "k_growing_viscous" in result.summary else None
+    return "k", float(result.summary["permeability"]), exact
