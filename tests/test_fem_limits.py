@@ -249,3 +249,48 @@ def test_newton_krylov_option_reproduces_lu():
         assert np.max(np.abs(iterative - direct)) < 1e-6 * np.max(np.abs(direct)), field
     direct, iterative = results["mumps"].stresses[0].x.array, results["fieldsplit"].stresses[0].x.array
     assert np.max(np.abs(iterative - direct)) < 1e-6 * np.max(np.abs(direct))
+
+
+def test_solvent_viscosity_is_a_viscous_mode(channel):
+    """Oldroyd-B: a solvent viscosity eta_s adds eta_s E(v) to the stress, exactly what a
+    tau = 0 mode with eta = eta_s carries (E(v_h) of P2 lies in the DG1 stress space, so
+    the two discretisations coincide to round-off); both match the closed form with
+    the extra -2 eta_s g of the solvent (BDF2 at dt = 2e-3: below 1e-6)."""
+    g, eta_s = 0.5, 0.4
+    maxwell = MaxwellMode.from_parameters(mu=1.0, tau=1.0)
+    with_solvent = Material((maxwell,), solvent_viscosity=eta_s)
+    as_mode = Material((maxwell, MaxwellMode.from_parameters(tau=0.0, eta=eta_s)))
+    solvent = solve_channel(channel, with_solvent, g, end_time=1.0, dt=2e-3)
+    mode = solve_channel(channel, as_mode, g, end_time=1.0, dt=2e-3)
+    assert np.allclose(solvent.diagnostics["sigma_nn_wall_right"],
+                       mode.diagnostics["sigma_nn_wall_right"], rtol=1e-9, atol=0)
+    exact = channel_sigma_xx(solvent.t, g, with_solvent)
+    assert np.max(np.abs(solvent.diagnostics["sigma_nn_wall_right"] - exact)) \
+        < 1e-6 * np.max(np.abs(exact))
+
+
+def test_substrate_drag_in_the_channel():
+    """Drag -Gamma v on v = (0, g y): force balance d sigma_yy/dy = Gamma g y with
+    sigma_yy(H) = 0 gives p = S_yy + Gamma g (H^2 - y^2)/2, so the drag shifts the wall
+    mean of sigma_xx = S_xx - p by -Gamma g H^2 / 3 and leaves S alone.
+
+    Comparing runs with and without drag on the same mesh removes the time error;
+    what is left is that the quadratic p is not in P1: an O(h^2) error (measured
+    rates 1.88 from h = H/4 to H/8 and 1.82 on to H/16; unstructured meshes scatter
+    by about 0.2): asserted rate > 1.7 and a shift within 3e-3 of Gamma g H^2 / 3
+    at h = H/8 (measured 1.6e-3)."""
+    material = Material((MaxwellMode.from_parameters(mu=1.0, tau=1.0),))
+    length, g, drag = 2.0, 0.5, 3.0
+    shift = -drag * g * length ** 2 / 3
+    errors = []
+    for mesh_size in (0.5, 0.25):
+        mesh, facet_tags, names = channel_mesh(1.0, length, mesh_size)
+        wall = []
+        for gamma in (0.0, drag):
+            result = solve_fem(FEMProblem(mesh, facet_tags, names, material, Expression.parse(g),
+                                          CHANNEL_BCS, end_time=0.1, dt=0.05, drag=gamma))
+            wall.append(result.diagnostics["sigma_nn_wall_right"])
+        errors.append(np.max(np.abs(wall[1] - wall[0] - shift)))
+    rates = np.log2(np.array(errors[:-1]) / errors[1:])
+    assert np.all(rates > 1.7), rates
+    assert errors[-1] < 3e-3 * abs(shift)
