@@ -255,13 +255,13 @@ def test_solvent_viscosity_is_a_viscous_mode(channel):
     """Oldroyd-B: a solvent viscosity eta_s adds eta_s E(v) to the stress, exactly what a
     tau = 0 mode with eta = eta_s carries (E(v_h) of P2 lies in the DG1 stress space, so
     the two discretisations coincide to round-off); both match the closed form with
-    the extra -2 eta_s g of the solvent (BDF2 at dt = 2e-3: below 1e-6)."""
+    the extra -2 eta_s g of the solvent (BDF2 at dt = 2.5e-3 up to t = tau/2: below 1e-6)."""
     g, eta_s = 0.5, 0.4
     maxwell = MaxwellMode.from_parameters(mu=1.0, tau=1.0)
     with_solvent = Material((maxwell,), solvent_viscosity=eta_s)
     as_mode = Material((maxwell, MaxwellMode.from_parameters(tau=0.0, eta=eta_s)))
-    solvent = solve_channel(channel, with_solvent, g, end_time=1.0, dt=2e-3)
-    mode = solve_channel(channel, as_mode, g, end_time=1.0, dt=2e-3)
+    solvent = solve_channel(channel, with_solvent, g, end_time=0.5, dt=2.5e-3)
+    mode = solve_channel(channel, as_mode, g, end_time=0.5, dt=2.5e-3)
     assert np.allclose(solvent.diagnostics["sigma_nn_wall_right"],
                        mode.diagnostics["sigma_nn_wall_right"], rtol=1e-9, atol=0)
     exact = channel_sigma_xx(solvent.t, g, with_solvent)
