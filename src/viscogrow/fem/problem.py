@@ -125,15 +125,21 @@ class FEMProblem:
 
 @dataclass
 class FEMResult:
-    """Time series (one entry per time level, t = 0 included) and the final state.
+    """Time series (one entry per accepted step, at t_1 .. t_N = end_time; the
+    initial state is not an entry) and the final state.
 
     ``diagnostics`` maps names to 1-D arrays of len(t): ``mean_<q>`` domain
     averages, ``sigma_nn_<boundary>`` / ``sigma_nt_<boundary>`` boundary means of
     the normal / tangential Cauchy traction, ``flux_<boundary>`` the outward
     volume flux, ``probe<k>_<q>`` values at the probe points, and per step
-    ``newton_iterations``, ``ksp_iterations``, ``dt``. Quantities ``q``: ``S_xx``,
-    ``S_xy``, ``S_yy`` (total excess stress), ``S<i>_xx``... (mode i), ``p``,
-    ``sigma_xx``, ``sigma_xy``, ``sigma_yy``.
+    ``newton_iterations``, ``ksp_iterations`` (summed over the three solves of the
+    Richardson start of BDF2), ``dt``. Quantities ``q``: ``S_xx``,
+    ``S_xy``, ``S_yy`` (total excess stress), ``S<i>_xx``... (mode i, 0-based, only
+    with several modes), ``p``, ``sigma_xx``, ``sigma_xy``, ``sigma_yy`` (at probes
+    sigma = S - p I without the solvent part).
+
+    ``stresses[i]`` stores the components (S_xx, S_xy, S_yy) of mode i; UFL's
+    tensor is ``viscogrow.fem.spaces.as_symmetric_tensor(stresses[i])``.
     """
 
     t: np.ndarray
