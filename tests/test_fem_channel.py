@@ -190,3 +190,19 @@ def test_graded_layer_mesh_names_and_grading():
     midpoints = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)
     near_wall = np.minimum(midpoints[:, 0], 4.0 - midpoints[:, 0]) < 0.1
     assert sizes[near_wall].max() < 0.2 < sizes[~near_wall].max()
+
+
+def test_continuous_supg_stresses_with_solvent(channel):
+    """The switchable alternative, continuous P1 stresses with SUPG, needs a solvent
+    viscosity (refused without one); with eta_s = 0.1 mu tau it reproduces the DG result
+    on the channel, where both spaces hold the uniform exact stress (to Newton tolerance)."""
+    material = Material((MaxwellMode.from_parameters(mu=MU, tau=TAU),),
+                        solvent_viscosity=0.1 * MU * TAU)
+    with pytest.raises(ValueError, match="solvent viscosity"):
+        solve_channel(channel, 0.5 / TAU, end_time=0.1, dt=0.05, stress_family="CG",
+                      stabilisation="supg")
+    continuous = solve_channel(channel, 0.5 / TAU, end_time=0.5 * TAU, dt=0.05 * TAU,
+                               material=material, stress_family="CG", stabilisation="supg")
+    discontinuous = solve_channel(channel, 0.5 / TAU, end_time=0.5 * TAU, dt=0.05 * TAU,
+                                  material=material)
+    assert np.allclose(wall_stress(continuous), wall_stress(discontinuous), rtol=1e-9, atol=0)

@@ -115,6 +115,9 @@ class FEMProblem:
             raise ValueError(f"stabilisation {self.stabilisation!r} does not apply to "
                              f"{self.stress_family} stresses "
                              f"(use {' | '.join(allowed[self.stress_family])})")
+        if self.stress_family == "CG" and self.material.solvent_viscosity <= 0:
+            raise ValueError("continuous (CG) stresses need a solvent viscosity: without it the "
+                             "three-field (S, v, p) problem is not inf-sup stable (use DG)")
         unknown = set(self.boundary_conditions) - set(self.boundary_names)
         if unknown:
             raise ValueError(f"boundary conditions on unknown boundaries {sorted(unknown)} "
