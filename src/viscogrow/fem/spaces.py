@@ -11,8 +11,9 @@ It contains the rate of strain of every velocity in V, so in the viscous limit
 and the three-field (S, v, p) problem is exactly the Taylor-Hood Stokes problem:
 stable without DEVSS. Upwind fluxes then stabilise the transport of S
 (``forms.py``). The alternative, continuous P_l stresses with SUPG, does not
-contain grad V and relies on the solvent viscosity for stability in the
-viscous limit.
+contain grad V: the three-field problem is then not inf-sup stable (the
+Jacobian is singular for a pure Maxwell material), so it is accepted only
+with a solvent viscosity, whose eta_s E(v) term controls v directly.
 """
 from __future__ import annotations
 
