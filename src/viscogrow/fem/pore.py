@@ -1,0 +1,257 @@
+"""The 2-D pore of the SI ("Viscoelastic Growing Fluid in Porous Media") with the FEM.
+
+Geometry: the channel |x| < L, 0 < y < l of :func:`viscogrow.geometry.channel_mesh`,
+Navier-slip (or no-slip) walls at x = +-L, a traction-free outlet at y = l
+(sigma n = 0), one Maxwell mode (eta, tau), uniform growth g. Two drives:
+
+- ``through_flow``: at y = 0 the developed state of the 1-D reduced model
+  (:mod:`viscogrow.reduced.pore`) enters: v = (F(x), v0 (H(x) + 1/2)) and the
+  excess stress S = [[C, v0 B], [v0 B, A + v0^2 D]] (``PoreSolution.fields_at(0)``),
+  continued to x < 0 by the symmetry of the pore (F, B odd; H, C, D, A even);
+- ``dead_end``: v = 0 at y = 0; the pore is filled by growth alone (v0 = 0).
+
+Steady state: the growing-Maxwell equations without dS/dt, solved by Newton's
+method as one implicit-Euler step of length ``steady_time`` (1e8 time units: the
+term a (S - S_old)/dt is 1e-8 of the others), started from the reduced model's
+fields at every height (u = g y + v0), which are the answer in the developed
+region. Continuation in g tau is the caller's loop over this start (the reduced
+branch, :func:`viscogrow.reduced.pore.continue_in_gtau`). tau = 0 is one Stokes solve.
+
+Permeability, measured in the developed middle y1 < y < y2 with the weight
+w(y) = (y - y1)^4 (y2 - y)^4 (zero outside, C^3 at y1 and y2):
+
+    k_multiplier = int v_y w dA / int p w' dA         = <v_y> / (-d<p>/dy)
+    k_stress     = int v_y w dA / (-int sigma_yy w' dA) = <v_y> / (d<sigma_yy>/dy)
+
+with <.> the mean across the pore and sigma_yy = S_yy - p the axial Cauchy stress.
+Integration by parts, int f' w dy = -int f w' dy, turns the gradients into domain
+integrals of the fields themselves (no derivative of the discontinuous stress);
+both are exact for the developed state, where <v_y> is linear in y and <p>,
+<sigma_yy> quadratic, because w is symmetric about the window's centre y_m:
+they return the ratios at y = y_m.
+
+The two definitions (both reported):
+
+- ``k_multiplier`` is the paper's: Darcy's law for the multiplier p of div v = g
+  (SI eq. ``darcy-visc``), the reduced model's 1/G;
+- ``k_stress`` is what a measurement sees: the mean axial normal stress, whose
+  gradient the wall shear balances (y-momentum averaged across the pore):
+  d<sigma_yy>/dy = -sigma_xy(L)/L. In the reduced model this is
+  -L / B(L) (:func:`reduced_stress_permeability`), and from the averaged
+  y-momentum row, 1/k_stress = 1/k_multiplier + 2 g <D>: they differ by the
+  growing axial normal stress u^2 D(x), and agree for tau = 0 (D = 0) or g = 0
+  (S_yy does not depend on y). Both are k0 = L/xi + L^2/(3 eta) at tau = 0.
+
+The profile v_y(x)/<v_y> is sampled across the pore at mid-window, with <v_y>
+its Gauss-Legendre mean across the pore.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+from scipy.interpolate import BarycentricInterpolator
+
+from viscogrow import compat
+from viscogrow.expressions import Expression
+from viscogrow.fem.problem import BoundaryCondition, FEMProblem
+from viscogrow.fem.stepping import solve_fem
+from viscogrow.geometry import channel_mesh
+from viscogrow.material import Material, MaxwellMode
+from viscogrow.reference import darcy_permeability
+from viscogrow.reduced.pore import PoreParameters, PoreSolution, solve_pore
+
+DRIVES = ("through_flow", "dead_end")
+OUTLETS = ("developed", "traction_free")
+WINDOW_QUADRATURE_DEGREE = 16
+PROFILE_FIELDS = {"F": -1, "H": 1, "B": -1, "C": 1, "D": 1, "A": 1}  # name: parity in x
+
+
+@dataclass(frozen=True)
+class PoreFEMParameters:
+    """A pore |x| < L, 0 < y < l and its mesh (sizes ``mesh_size`` inside, ``wall_mesh_size``
+    at the walls, graded over ``grading_distance``); the measuring window is
+    ``window`` = (y1, y2) (default: (l/4, l/2), which for l = 4L keeps the traction-free
+    outlet 2L away: its disturbance decays like exp(-2.1 d/L), the slowest Stokes
+    end mode of the strip)."""
+
+    half_width: float = 1.0
+    length: float = 4.0
+    viscosity: float = 1.0
+    relaxation_time: float = 0.0
+    slip: float = math.inf            # Navier xi; inf: no-slip
+    growth_rate: float = 1.0
+    mean_inflow: float = 1.0          # v0 (ignored by the dead end)
+    drive: str = "through_flow"       # "through_flow" | "dead_end"
+    outlet: str = "developed"         # "developed" | "traction_free"
+    mesh_size: float = 0.25
+    wall_mesh_size: float | None = None
+    grading_distance: float | None = None
+    window: tuple[float, float] | None = None
+    reduced_points: int = 48          # collocation points of the reduced inflow/start
+    profile_points: int = 41
+    steady_time: float = 1e8          # in units of the reduced model's time scale ...
+    steady_steps: int = 1             # ... marched in this many implicit-Euler steps
+
+    def __post_init__(self):
+        if self.drive not in DRIVES:
+            raise ValueError(f"unknown drive {self.drive!r} ({' | '.join(DRIVES)})")
+        if self.outlet not in OUTLETS:
+            raise ValueError(f"unknown outlet {self.outlet!r} ({' | '.join(OUTLETS)})")
+        y1, y2 = self.measuring_window
+        if not 0 <= y1 < y2 <= self.length:
+            raise ValueError(f"window: expected 0 <= y1 < y2 <= {self.length}, got {self.window}")
+
+    @property
+    def measuring_window(self) -> tuple[float, float]:
+        if self.window is not None:
+            return self.window
+        if self.outlet == "developed":
+            return (self.length / 4, 3 * self.length / 4)
+        return (self.length / 4, self.length / 2)
+
+    @property
+    def reduced(self) -> PoreParameters:
+        """The same pore for the 1-D reduced model."""
+        return PoreParameters(half_width=self.half_width, viscosity=self.viscosity,
+                              slip=self.slip,
+                              mean_inflow=0.0 if self.drive == "dead_end" else self.mean_inflow,
+                              relaxation_time=self.relaxation_time,
+                              growth_rate=self.growth_rate, points=self.reduced_points)
+
+
+def reduced_stress_permeability(solution: PoreSolution) -> float:
+    """k_stress of the reduced model: <v_y> / (d<sigma_yy>/dy) = u / (-u B(L)/L) = -L/B(L)."""
+    return -solution.parameters.half_width / solution.B[-1]
+
+
+def _profile_functions(mesh, reduced: PoreSolution, degree: int = 4) -> dict[str, fem.Function]:
+    """The reduced fields F, H, B, C, D, A(x) as P4 functions of x on the mesh, from the
+    barycentric interpolant on the collocation nodes, continued by parity to x < 0."""
+    space = compat.function_space(mesh, compat.element(mesh, "Lagrange", degree))
+    functions = {}
+    for name, parity in PROFILE_FIELDS.items():
+        interpolant = BarycentricInterpolator(reduced.x, getattr(reduced, name))
+        function = fem.Function(space)
+        function.interpolate(lambda X, f=interpolant, s=parity:
+                             np.where(X[0] >= 0, 1.0, float(s)) * f(np.abs(X[0])))
+        functions[name] = function
+    return functions
+
+
+def _reduced_state(fields: dict, axial):
+    """(v, S) of the reduced ansatz at the axial speed u (UFL)."""
+    F, H, B, C, D, A = (fields[name] for name in PROFILE_FIELDS)
+    velocity = ufl.as_vector([F, axial * (H + 0.5)])
+    stress = ufl.as_matrix([[C, axial * B], [axial * B, A + axial**2 * D]])
+    return velocity, stress
+
+
+def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
+                 comm: MPI.Comm = MPI.COMM_WORLD) -> tuple[FEMProblem, PoreSolution]:
+    """The steady FEMProblem of the pore and the reduced solution behind its inflow and start."""
+    reduced = reduced or solve_pore(params.reduced)
+    if not reduced.converged:
+        raise ValueError(f"the reduced pore has no steady state here: {reduced.message}")
+    mesh, facet_tags, names = channel_mesh(params.half_width, params.length, params.mesh_size,
+                                           params.wall_mesh_size, params.grading_distance,
+                                           comm=comm)
+    fields = _profile_functions(mesh, reduced)
+    g, v0 = reduced.parameters.growth_rate, reduced.parameters.mean_inflow
+
+    def state(x):
+        return _reduced_state(fields, g * x[1] + v0)
+
+    if params.drive == "through_flow":
+        bottom = BoundaryCondition("inflow", velocity=lambda x, t: state(x)[0],
+                                   stress=lambda x, t, i: state(x)[1])
+    else:
+        bottom = BoundaryCondition("no_slip")
+    top = (BoundaryCondition("inflow", velocity=lambda x, t: state(x)[0])
+           if params.outlet == "developed" else BoundaryCondition("traction_free"))
+    wall = (BoundaryCondition("no_slip") if math.isinf(params.slip)
+            else BoundaryCondition("navier_slip", slip=params.slip))
+    mode = MaxwellMode.from_parameters(tau=params.relaxation_time, eta=params.viscosity)
+    steady = params.steady_time * reduced.parameters.time_scale
+
+    def start_stress(x, i):
+        S = state(x)[1]
+        return ufl.as_vector([S[0, 0], S[0, 1], S[1, 1]])
+
+    problem = FEMProblem(
+        mesh, facet_tags, names, Material((mode,)), Expression.parse(params.growth_rate),
+        {"wall_left": wall, "wall_right": wall, "bottom": bottom, "top": top},
+        end_time=steady, dt=steady / params.steady_steps, scheme="euler",
+        initial_stress=start_stress, initial_velocity=lambda x: state(x)[0])
+    return problem, reduced
+
+
+def _integral(mesh, form) -> float:
+    return mesh.comm.allreduce(fem.assemble_scalar(fem.form(form)), op=MPI.SUM)
+
+
+def measure_permeability(mesh, velocity, pressure, stress, window) -> dict[str, float]:
+    """k_multiplier and k_stress in the window (y1, y2) by the weighted integrals of the
+    module docstring; ``stress`` is the total excess stress (a 3-component Function)."""
+    y1, y2 = window
+    y = ufl.SpatialCoordinate(mesh)[1]
+    inside = ufl.And(y > y1, y < y2)
+    distance = (y - y1) * (y2 - y)
+    weight = ufl.conditional(inside, distance**4, 0.0)
+    slope = ufl.conditional(inside, 4 * distance**3 * (y1 + y2 - 2 * y), 0.0)
+    # the window cuts cells: a high fixed degree integrates the C^3 kink of w accurately
+    dx = ufl.dx(domain=mesh, metadata={"quadrature_degree": WINDOW_QUADRATURE_DEGREE})
+    flux = _integral(mesh, velocity[1] * weight * dx)
+    pressure_gradient = -_integral(mesh, pressure * slope * dx)             # int dp/dy w
+    stress_gradient = -_integral(mesh, (stress[2] - pressure) * slope * dx)  # int dsigma_yy/dy w
+    return {"k_multiplier": -flux / pressure_gradient, "k_stress": flux / stress_gradient}
+
+
+def velocity_profile(mesh, velocity, half_width: float, height: float, points: int):
+    """x and v_y(x)/<v_y> across the pore at y = height (Gauss-Legendre mean)."""
+    nodes, weights = np.polynomial.legendre.leggauss(points)
+    x = half_width * nodes
+    samples = np.column_stack([x, np.full(points, height), np.zeros(points)])
+    cells = compat.cells_containing(mesh, samples)
+    mine = cells >= 0
+    local = np.zeros(points)
+    local[mine] = velocity.eval(samples[mine], cells[mine])[:, 1]
+    # a point on a partition boundary is found by several ranks: average their values
+    counts = mesh.comm.allreduce(mine.astype(float), op=MPI.SUM)
+    v_y = mesh.comm.allreduce(local, op=MPI.SUM) / counts
+    return x, v_y / (weights @ v_y / 2)
+
+
+def solve_pore_fem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
+                   comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
+    """Steady pore by the FEM, measured in the window, next to the reduced model.
+
+    Returns ``k_multiplier``, ``k_stress`` (FEM), ``k0``, ``reduced_k_multiplier``
+    (= ``reduced.permeability``), ``reduced_k_stress``, ``profile_x``,
+    ``profile`` (v_y/<v_y> at mid-window), ``reduced_profile_x`` (= the collocation
+    nodes x >= 0) and ``reduced_profile`` (v_y/<v_y> there), ``dofs``,
+    ``newton_iterations``, and the FEM Functions ``velocity``, ``pressure``, ``stress``
+    (for the caller's outputs)."""
+    problem, reduced = pore_problem(params, reduced, comm)
+    result = solve_fem(problem)
+    mesh = problem.mesh
+    y1, y2 = params.measuring_window
+    permeabilities = measure_permeability(mesh, result.velocity, result.pressure,
+                                          result.stresses[0], (y1, y2))
+    profile_x, profile = velocity_profile(mesh, result.velocity, params.half_width,
+                                          (y1 + y2) / 2, params.profile_points)
+    return {
+        **permeabilities,
+        "k0": darcy_permeability(params.half_width, params.viscosity, params.slip),
+        "reduced_k_multiplier": reduced.permeability,
+        "reduced_k_stress": reduced_stress_permeability(reduced),
+        "profile_x": profile_x, "profile": profile,
+        "reduced_profile_x": reduced.x, "reduced_profile": reduced.velocity_profile,
+        "dofs": result.dofs,
+        "newton_iterations": int(result.diagnostics["newton_iterations"].sum()),
+        "velocity": result.velocity, "pressure": result.pressure, "stress": result.stresses[0],
+    }
