@@ -3,7 +3,6 @@ file, the key and what was expected; no traceback; nothing written."""
 from __future__ import annotations
 
 import hashlib
-from pathlib import Path
 
 import pytest
 
