@@ -1,0 +1,128 @@
+"""The 2-D FEM pore (:mod:`viscogrow.fem.pore`) against its exact limits and the reduced
+1-D model, and the grains geometry (:mod:`viscogrow.geometry.grains`).
+
+The reduced model's ansatz is an exact steady solution of the 2-D equations
+(tests/test_reduced_pore.py checks it independently), and the FEM pore imposes it at
+y = 0 and y = l (``outlet="developed"``): what separates the two is the
+discretisation, which the three-mesh sequence h = L/2, L/4, L/8 measures.
+"""
+from __future__ import annotations
+
+import math
+
+import dolfinx.mesh
+import numpy as np
+import pytest
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+
+from viscogrow import compat
+from viscogrow.fem.pore import PoreFEMParameters, solve_pore_fem
+from viscogrow.geometry.grains import grain_forces, grains_mesh, porosity, random_grains
+from viscogrow.reference import darcy_permeability
+
+DEFINITIONS = ("k_multiplier", "k_stress")
+
+
+@pytest.mark.parametrize("slip", [math.inf, 1.0], ids=["no_slip", "navier_slip"])
+def test_viscous_limit_gives_darcy(slip):
+    """tau = 0, g = 1: both definitions give k0 = L/xi + L^2/(3 eta) (the growing Stokes
+    flow, whose d<sigma_yy>/dy = d<-p>/dy since S_yy does not grow along y).
+
+    At h = L/4 the measured |k/k0 - 1| is below 1e-5 (v is cubic, not in P2); bound 1e-4."""
+    result = solve_pore_fem(PoreFEMParameters(relaxation_time=0.0, slip=slip, mesh_size=0.25))
+    k0 = darcy_permeability(1.0, 1.0, slip)
+    for definition in DEFINITIONS:
+        assert abs(result[definition] / k0 - 1) < 1e-4, (definition, result[definition], k0)
+
+
+def test_non_growing_maxwell_fluid_gives_darcy():
+    """g = 0, tau = 0.5, pressure-driven: the upper-convected Maxwell Poiseuille flow, whose
+    normal stress S_yy = 2 tau eta (dv_y/dx)^2 does not vary along y, so k = k0 by both
+    definitions. S_yy is quadratic in x, not in DG1: measured |k/k0 - 1| 3e-6 (multiplier)
+    and 1e-6 (stress) at h = L/8; bound 1e-4."""
+    result = solve_pore_fem(PoreFEMParameters(relaxation_time=0.5, growth_rate=0.0,
+                                              mesh_size=0.125))
+    for definition in DEFINITIONS:
+        assert abs(result[definition] / result["k0"] - 1) < 1e-4, definition
+
+
+@pytest.mark.parametrize("gtau", [0.1, 0.3])
+def test_fem_matches_the_reduced_model(gtau):
+    """No-slip pore, g = 1, tau = g tau: FEM k (both definitions) vs the reduced model's.
+
+    Measured relative errors over h = L/2, L/4, L/8: g tau = 0.1: 1e-5, 3e-4, 8e-7
+    (multiplier), 3e-4, 8e-5, 2e-6 (stress); g tau = 0.3: 1.4e-2, 6.5e-3, 3.6e-5 and
+    1.5e-2, 8e-4, 6e-5. The meshes are not nested, so a single coarse value can be
+    lucky; the check is that the finest error is below the larger of the two coarser
+    ones and below the issue's 1e-3 (measured: at most 6e-5)."""
+    errors = {definition: [] for definition in DEFINITIONS}
+    for mesh_size in (0.5, 0.25, 0.125):
+        result = solve_pore_fem(PoreFEMParameters(relaxation_time=gtau, growth_rate=1.0,
+                                                  mesh_size=mesh_size))
+        for definition in DEFINITIONS:
+            errors[definition].append(abs(result[definition] / result[f"reduced_{definition}"] - 1))
+    for definition, (coarse, medium, fine) in errors.items():
+        assert fine < 1e-3, (definition, errors)
+        assert fine < max(coarse, medium), (definition, errors)
+
+
+def test_stress_and_multiplier_permeabilities_differ_under_growth():
+    """At g tau = 0.3 the two definitions differ by the growing axial normal stress,
+    1/k_stress - 1/k_multiplier = 2 g <D> (module docstring of ``fem.pore``): the reduced
+    model gives k_stress / k_multiplier = 0.31; the FEM must reproduce the ratio
+    (measured to 5e-5 at h = L/8; bound 1e-3)."""
+    result = solve_pore_fem(PoreFEMParameters(relaxation_time=0.3, mesh_size=0.125))
+    fem_ratio = result["k_stress"] / result["k_multiplier"]
+    reduced_ratio = result["reduced_k_stress"] / result["reduced_k_multiplier"]
+    assert reduced_ratio < 0.5
+    assert abs(fem_ratio / reduced_ratio - 1) < 1e-3
+
+
+def polygon_area(mesh, facet_tags, tag: int, centre, radius: float) -> float:
+    """Area of the polygon Gmsh's straight facets of a grain enclose: the sum of the
+    triangles (centre, a, b), r^2 sin(theta)/2, with the angle theta = 2 acos(d/r) a
+    chord subtends from its midpoint's distance d to the centre."""
+    facets = facet_tags.indices[facet_tags.values == tag]
+    midpoints = dolfinx.mesh.compute_midpoints(mesh, 1, facets)[:, :2]
+    distances = np.hypot(*(midpoints - np.asarray(centre)).T)
+    return float(np.sum(radius**2 * np.sin(2 * np.arccos(distances / radius)) / 2))
+
+
+@pytest.fixture(scope="module")
+def grain_cell():
+    grains = random_grains(1.0, 4.0, target_porosity=0.8, radius=0.25, seed=1)
+    return grains, grains_mesh(1.0, 4.0, grains, mesh_size=0.2, grain_mesh_size=0.04)
+
+
+def test_grains_mesh_boundaries_and_porosity(grain_cell):
+    """Every boundary is named; the packing has the target porosity exactly (its radius is
+    rescaled to it); the mesh's fluid area is the cell minus the inscribed polygons, to
+    round-off (1e-10), which here is within 1e-3 of the target (chord error
+    (2 pi/n)^2/6 of the solid fraction 0.2, n ~ 40 sides)."""
+    grains, (mesh, facet_tags, names) = grain_cell
+    assert set(names) == {"walls", "inlet", "outlet"} | {f"grain_{k}" for k in range(len(grains))}
+    assert len(grains) == 8
+    assert abs(porosity(1.0, 4.0, grains) - 0.8) < 1e-12
+    fluid = mesh.comm.allreduce(fem.assemble_scalar(fem.form(1.0 * ufl.dx(domain=mesh))),
+                                op=MPI.SUM) / 8.0
+    solid = sum(polygon_area(mesh, facet_tags, names[f"grain_{k}"], (x, y), r)
+                for k, (x, y, r) in enumerate(grains)) / 8.0
+    assert abs(fluid - (1 - solid)) < 1e-10
+    assert abs(fluid - 0.8) < 1e-3
+
+
+def test_grain_forces_buoyancy(grain_cell):
+    """p = y, S = 0: the fluid pushes each grain towards low pressure,
+    F_k = int p n ds (n out of the fluid) = -int_grain grad p dA = (0, -area of grain k),
+    exactly for the polygonal grain (p is linear, in P1): drag = -polygon area, lift = 0."""
+    grains, (mesh, facet_tags, names) = grain_cell
+    pressure = fem.Function(compat.function_space(mesh, compat.element(mesh, "Lagrange", 1)))
+    pressure.interpolate(lambda x: x[1])
+    stress = fem.Function(compat.function_space(mesh, compat.element(mesh, "DG", 1, shape=(3,))))
+    forces = grain_forces(mesh, facet_tags, names, pressure, [stress])
+    for k, (x, y, r) in enumerate(grains):
+        drag, lift = forces[f"grain_{k}"]
+        area = polygon_area(mesh, facet_tags, names[f"grain_{k}"], (x, y), r)
+        assert abs(drag + area) < 1e-12 and abs(lift) < 1e-12
