@@ -30,7 +30,8 @@ def test_viscous_limit_gives_darcy(slip):
     """tau = 0, g = 1: both definitions give k0 = L/xi + L^2/(3 eta) (the growing Stokes
     flow, whose d<sigma_yy>/dy = d<-p>/dy since S_yy does not grow along y).
 
-    At h = L/4 the measured |k/k0 - 1| is below 1e-5 (v is cubic, not in P2); bound 1e-4."""
+    At h = L/4 the measured |k/k0 - 1| is 9e-6 (multiplier; p is quadratic, not in P1)
+    and 3e-8 (stress); bound 1e-4."""
     result = solve_pore_fem(PoreFEMParameters(relaxation_time=0.0, slip=slip, mesh_size=0.25))
     k0 = darcy_permeability(1.0, 1.0, slip)
     for definition in DEFINITIONS:
@@ -40,8 +41,8 @@ def test_viscous_limit_gives_darcy(slip):
 def test_non_growing_maxwell_fluid_gives_darcy():
     """g = 0, tau = 0.5, pressure-driven: the upper-convected Maxwell Poiseuille flow, whose
     normal stress S_yy = 2 tau eta (dv_y/dx)^2 does not vary along y, so k = k0 by both
-    definitions. S_yy is quadratic in x, not in DG1: measured |k/k0 - 1| 3e-6 (multiplier)
-    and 1e-6 (stress) at h = L/8; bound 1e-4."""
+    definitions. S_yy is quadratic in x, not in DG1: measured |k/k0 - 1| 5e-6 (multiplier)
+    and 2e-6 (stress) at h = L/8; bound 1e-4."""
     result = solve_pore_fem(PoreFEMParameters(relaxation_time=0.5, growth_rate=0.0,
                                               mesh_size=0.125))
     for definition in DEFINITIONS:
@@ -72,12 +73,33 @@ def test_stress_and_multiplier_permeabilities_differ_under_growth():
     """At g tau = 0.3 the two definitions differ by the growing axial normal stress,
     1/k_stress - 1/k_multiplier = 2 g <D> (module docstring of ``fem.pore``): the reduced
     model gives k_stress / k_multiplier = 0.31; the FEM must reproduce the ratio
-    (measured to 5e-5 at h = L/8; bound 1e-3)."""
+    (measured to 2.4e-5 at h = L/8; bound 1e-3)."""
     result = solve_pore_fem(PoreFEMParameters(relaxation_time=0.3, mesh_size=0.125))
     fem_ratio = result["k_stress"] / result["k_multiplier"]
     reduced_ratio = result["reduced_k_stress"] / result["reduced_k_multiplier"]
     assert reduced_ratio < 0.5
     assert abs(fem_ratio / reduced_ratio - 1) < 1e-3
+
+
+def test_navier_slip_pore_matches_the_reduced_model():
+    """L xi / eta = 1, g tau = 0.2 (k/k0 = 1.296): measured relative errors 6e-5, 1e-5
+    (h = L/4) and 4e-7, 2e-7 (h = L/8) for the multiplier and the stress; bound 1e-4
+    on the finer mesh."""
+    result = solve_pore_fem(PoreFEMParameters(relaxation_time=0.2, slip=1.0, mesh_size=0.125))
+    for definition in DEFINITIONS:
+        assert abs(result[definition] / result[f"reduced_{definition}"] - 1) < 1e-4, definition
+
+
+def test_dead_end_pore_fills_with_the_developed_flow():
+    """v = 0 at y = 0, traction-free outlet at y = 6L, g tau = 0.1: in the window (2L, 4L)
+    both permeabilities are the reduced model's (which does not depend on v0). Measured
+    errors 6e-4, 1.1e-3 (h = L/4) and 1.0e-3, 1.1e-3 (h = L/8): not the mesh but the two
+    ends (closed bottom, free outlet) reaching into the window; bound 3e-3."""
+    result = solve_pore_fem(PoreFEMParameters(relaxation_time=0.1, drive="dead_end",
+                                              outlet="traction_free", length=6.0,
+                                              window=(2.0, 4.0), mesh_size=0.25))
+    for definition in DEFINITIONS:
+        assert abs(result[definition] / result[f"reduced_{definition}"] - 1) < 3e-3, definition
 
 
 def polygon_area(mesh, facet_tags, tag: int, centre, radius: float) -> float:

@@ -1,14 +1,22 @@
 """The 2-D pore of the SI ("Viscoelastic Growing Fluid in Porous Media") with the FEM.
 
 Geometry: the channel |x| < L, 0 < y < l of :func:`viscogrow.geometry.channel_mesh`,
-Navier-slip (or no-slip) walls at x = +-L, a traction-free outlet at y = l
-(sigma n = 0), one Maxwell mode (eta, tau), uniform growth g. Two drives:
+Navier-slip (or no-slip) walls at x = +-L, one Maxwell mode (eta, tau), uniform
+growth g. Two drives at y = 0:
 
-- ``through_flow``: at y = 0 the developed state of the 1-D reduced model
+- ``through_flow``: the developed state of the 1-D reduced model
   (:mod:`viscogrow.reduced.pore`) enters: v = (F(x), v0 (H(x) + 1/2)) and the
   excess stress S = [[C, v0 B], [v0 B, A + v0^2 D]] (``PoreSolution.fields_at(0)``),
   continued to x < 0 by the symmetry of the pore (F, B odd; H, C, D, A even);
-- ``dead_end``: v = 0 at y = 0; the pore is filled by growth alone (v0 = 0).
+- ``dead_end``: v = 0; the pore is filled by growth alone (v0 = 0).
+
+and two outlets at y = l: ``developed`` prescribes the reduced velocity there too
+(the stress leaves freely: v.n > 0), ``traction_free`` is sigma n = 0. The reduced
+ansatz is an exact steady solution of the 2-D equations, so with the developed
+outlet the FEM and the reduced model differ only by the discretisation. A
+traction-free outlet disturbs the flow upstream more slowly than Stokes' end modes
+would: measured at g tau = 0.1, h = L/8, window (L, 2L), the error of k_multiplier
+is 2.4e-4 for l = 6L and 5e-5 for l = 8L (1.6e-5 and 2e-5 for k_stress).
 
 Steady state: the growing-Maxwell equations without dS/dt, solved by Newton's
 method as one implicit-Euler step of length ``steady_time`` (1e8 time units: the
@@ -75,9 +83,8 @@ PROFILE_FIELDS = {"F": -1, "H": 1, "B": -1, "C": 1, "D": 1, "A": 1}  # name: par
 class PoreFEMParameters:
     """A pore |x| < L, 0 < y < l and its mesh (sizes ``mesh_size`` inside, ``wall_mesh_size``
     at the walls, graded over ``grading_distance``); the measuring window is
-    ``window`` = (y1, y2) (default: (l/4, l/2), which for l = 4L keeps the traction-free
-    outlet 2L away: its disturbance decays like exp(-2.1 d/L), the slowest Stokes
-    end mode of the strip)."""
+    ``window`` = (y1, y2) (default: (l/4, 3l/4) with the developed outlet, (l/4, l/2)
+    with the traction-free one, whose disturbance reaches further upstream)."""
 
     half_width: float = 1.0
     length: float = 4.0
