@@ -220,5 +220,10 @@ def test_wrinkle_parameters_are_validated():
         WrinkleParameters(mode_number=0)
     with pytest.raises(ValueError, match=r"^wavenumber: expected"):
         WrinkleParameters(mode_number=2, wavenumber=3.0)
+    material = Material(modes=(single_mode(1.0),))
+    with pytest.raises(ValueError, match=r"^end_time: expected"):
+        integrate_wrinkle(WrinkleParameters(), material, 2.0, 7.0)  # g t = 14 > MAX_GROWTH
+    with pytest.raises(ValueError, match=r"^growth_rate: expected"):
+        integrate_wrinkle(WrinkleParameters(), material, 0.0, 1.0)
     assert WrinkleParameters(wall_separation=2.0, mode_number=3).k == pytest.approx(1.5 * math.pi)
     assert WrinkleParameters(wavenumber=4.0).k == 4.0

@@ -33,9 +33,18 @@ units), which the coefficients (a, b, c) of :mod:`viscogrow.material` turn into
 A viscous mode (a = 0, C = 1) is algebraic, M_xx = -M_yy = -2 eta k^2 (dY_k/dt
 + g Y_k); substituting it into the Y_k equation leaves an explicit linear ODE
 for Y_k and the relaxing modes' moments, integrated with LSODA and the exact
-Jacobian (stiff: b = 1/tau may be huge, and the bending rate grows as e^{3 g t};
-Radau needs ~100 times more work here). The system is linear in Y_k, so amplitudes are in units
-of Y_k(0).
+Jacobian. The system is linear in Y_k, so amplitudes are in units of Y_k(0).
+
+Conditioning: the system is stiff twice over, b = 1/tau may be huge and the
+bending rate grows as G ~ e^{3 g t}; LSODA copes, Radau and BDF need ~100
+times the work. After the peak, bending wins and Y_k is the small residual
+of moments that remember the peak: the late-time amplitude carries a
+relative error ~ rtol max_t Y_k / Y_k(t) (elastic layer, g t = 4: 1e-9 ->
+1 %), whatever the variables (moments scaled by G or torques behave alike),
+while max_t Y_k and its time converge at rtol. The cost grows with the
+stiffness ratio, so g end_time is capped at MAX_GROWTH; the slender-layer
+model has long left its range by then (k a = k a0 e^{g t} > 1 at g t = 2.3
+for the defaults).
 
 Checks of the printed system (tests/test_reduced.py): the two moment ODEs
 follow from the SI's integral forms of omega_xx, omega_yy once the kernel
@@ -116,6 +125,9 @@ def memory_coefficients(t, growth_rate: float, relaxation_rate: float):
             1.0 + growth_rate * relaxation_factor(relaxation_rate - growth_rate, t))
 
 
+MAX_GROWTH = 12.0  # largest g end_time: thickness e^{12} a0, stiffness ratio ~ e^{36}
+
+
 def integrate_wrinkle(params: WrinkleParameters, material: Material, growth_rate: float,
                       end_time: float, n_output: int = 201, rtol: float = 1e-9,
                       atol: float | None = None) -> dict[str, np.ndarray]:
@@ -129,8 +141,11 @@ def integrate_wrinkle(params: WrinkleParameters, material: Material, growth_rate
     """
     if not growth_rate > 0:
         raise ValueError(f"growth_rate: expected a number > 0, got {growth_rate!r}")
-    if not end_time > 0 or n_output < 2:
-        raise ValueError(f"end_time, n_output: expected > 0 and >= 2, got {end_time!r}, {n_output!r}")
+    if not 0 < growth_rate * end_time <= MAX_GROWTH:
+        raise ValueError(f"end_time: expected 0 < g end_time <= {MAX_GROWTH:g}, got "
+                         f"g end_time = {growth_rate * end_time!r}")
+    if n_output < 2:
+        raise ValueError(f"n_output: expected an integer >= 2, got {n_output!r}")
     g, k2, chi, a0 = growth_rate, params.k**2, params.drag, params.thickness
     modes = stress_modes(material)
     relaxing = [m for m in modes if not m.is_viscous]
