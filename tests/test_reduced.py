@@ -40,7 +40,8 @@ def test_channel_ode_matches_closed_form(gtau):
 
 def test_channel_ode_with_several_modes_and_solvent():
     modes = (MaxwellMode.from_parameters(tau=1e-3, mu=50.0), MaxwellMode.from_parameters(tau=2.0, mu=1.0),
-             MaxwellMode.from_parameters(tau=0.0, eta=0.4), MaxwellMode.from_parameters(tau=math.inf, mu=0.1))
+             MaxwellMode.from_parameters(tau=0.0, eta=0.4),
+             MaxwellMode.from_parameters(tau=math.inf, mu=0.1))
     material = Material(modes=modes, solvent_viscosity=0.2)
     solution = integrate_channel(material, 0.3, end_time=6.0, dt=0.5)
     exact = channel_sigma_xx(solution["t"], 0.3, material)
@@ -72,7 +73,8 @@ def test_wrinkle_moment_odes_follow_from_their_integral_forms():
     Z = sp.exp(g * t) * curvature
 
     def integral(prefactor, exponent_sign, kernel_sign):
-        inner = sp.diff((Z - Z.subs(t, s)) * sp.exp(exponent_sign * g * s), s) * sp.exp(kernel_sign * s / tau)
+        history = (Z - Z.subs(t, s)) * sp.exp(exponent_sign * g * s)
+        inner = sp.diff(history, s) * sp.exp(kernel_sign * s / tau)
         return prefactor * sp.integrate(sp.expand(inner), (s, 0, t))
 
     strain = sp.diff(curvature, t) + g * curvature  # dY''/dt + g Y''
@@ -191,9 +193,11 @@ def test_wrinkle_limits_of_the_relaxation_time():
     """tau -> 0 at fixed eta approaches the algebraic viscous mode with an O(tau) error,
     tau -> inf at fixed mu the elastic mode (max amplitude, O(t / tau))."""
     eta, viscous = 1.0, wrinkle(0.0, eta=1.0)["amplitude"].max()
-    errors = [abs(integrate_wrinkle(WrinkleParameters(), Material(modes=(MaxwellMode.from_parameters(tau=tau, eta=eta),)),
-                                    1.0, 4.0, n_output=41, rtol=1e-10)["amplitude"].max() / viscous - 1)
-              for tau in (1e-4, 1e-5)]
+    errors = []
+    for tau in (1e-4, 1e-5):
+        material = Material(modes=(MaxwellMode.from_parameters(tau=tau, eta=eta),))
+        solution = integrate_wrinkle(WrinkleParameters(), material, 1.0, 4.0, n_output=41, rtol=1e-10)
+        errors.append(abs(solution["amplitude"].max() / viscous - 1))
     assert errors[0] / errors[1] == pytest.approx(10.0, rel=0.05)
     elastic = wrinkle(math.inf)["amplitude"].max()
     assert wrinkle(1e8)["amplitude"].max() == pytest.approx(elastic, rel=1e-5)

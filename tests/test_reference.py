@@ -88,7 +88,8 @@ def test_channel_growth_exponent_is_one_over_tau_at_gtau_two():
     # where the decaying parts are e^{-20} of the growing one
     material = Material(modes=(mode,))
     t1, t2 = 20 * tau, 30 * tau
-    slope = math.log(channel_sigma_xx(t2, 2.0 / tau, material) / channel_sigma_xx(t1, 2.0 / tau, material)) / (t2 - t1)
+    ratio = channel_sigma_xx(t2, 2.0 / tau, material) / channel_sigma_xx(t1, 2.0 / tau, material)
+    slope = math.log(ratio) / (t2 - t1)
     assert slope == pytest.approx(1.0 / tau, rel=1e-8)
     assert channel_growth_exponent(1.0, MaxwellMode.from_parameters(tau=math.inf, mu=1.0)) == 1.0
     assert channel_growth_exponent(1.0, MaxwellMode.from_parameters(tau=0.0, eta=1.0)) == -math.inf
@@ -240,7 +241,8 @@ def test_small_angle_amplitude_and_identities_of_sa_force_full():
     t, g, s, L0 = sp.symbols("t g s L0", positive=True)
     A = 2 * sp.sqrt(1 - sp.exp(-g * t))
     # eq. sa-amplitude: int theta^2 ds = 2 L0 (1 - e^{-g t}) for theta = A cos(pi s / L0)
-    assert sp.simplify(sp.integrate((A * sp.cos(sp.pi * s / L0))**2, (s, 0, L0)) - 2 * L0 * (1 - sp.exp(-g * t))) == 0
+    squared = sp.integrate((A * sp.cos(sp.pi * s / L0))**2, (s, 0, L0))
+    assert sp.simplify(squared - 2 * L0 * (1 - sp.exp(-g * t))) == 0
     # the printed derivative of e^{-g t} A
     printed = -g * sp.exp(-g * t) * (2 - 3 * sp.exp(-g * t)) / sp.sqrt(1 - sp.exp(-g * t))
     assert sp.simplify(sp.diff(sp.exp(-g * t) * A, t) - printed) == 0

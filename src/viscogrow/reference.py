@@ -29,7 +29,7 @@ def relaxation_factor(rate, t):
     where that exponential does (an unbounded stress is the physics there).
     Broadcasts over arrays; returns a float for scalar input.
     """
-    if isinstance(rate, (int, float)) and isinstance(t, (int, float)):  # fast path for ODE right-hand sides
+    if isinstance(rate, (int, float)) and isinstance(t, (int, float)):  # fast path for ODE RHS
         if t == 0:
             return 0.0
         if rate == 0:
@@ -243,7 +243,8 @@ def small_angle_amplitude(t, growth_rate: float):
 def euler_load(t, growth_rate: float, bending_modulus: float, length: float):
     """F = -I pi^2 / L(t)^2 with L(t) = L0 e^{g t}: the elastic (g tau -> inf) limit of
     eq. ``sa-force-full``, the Euler load of the current length."""
-    return -bending_modulus * (math.pi / length) ** 2 * np.exp(-2.0 * growth_rate * np.asarray(t, float))
+    t = np.asarray(t, float)
+    return -bending_modulus * (math.pi / length) ** 2 * np.exp(-2.0 * growth_rate * t)
 
 
 def small_angle_viscous_load(t, growth_rate: float, relaxation_time: float,
@@ -255,9 +256,10 @@ def small_angle_viscous_load(t, growth_rate: float, relaxation_time: float,
     from the quasi-static G = -tau I (pi/L0)^2 d/dt (e^{-g t} A). Proportional to
     the bending viscosity I tau; F ~ -I (pi/L0)^2 tau / (2 t) for g t << 1.
     """
-    decay = np.exp(-growth_rate * np.asarray(t, float))
+    t = np.asarray(t, float)
+    decay = np.exp(-growth_rate * t)
     return (bending_modulus * (math.pi / length) ** 2 * growth_rate * relaxation_time
-            * decay**2 * (2.0 - 3.0 * decay) / (2.0 * -np.expm1(-growth_rate * np.asarray(t, float))))
+            * decay**2 * (2.0 - 3.0 * decay) / (2.0 * -np.expm1(-growth_rate * t)))
 
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(24)
@@ -266,7 +268,8 @@ _MAX_DOUBLINGS = 64  # breakpoints t - tau 2^j beyond this carry weight e^{-2^64
 
 
 def _memory_integral(t: np.ndarray, growth_rate: float, relaxation_time: float) -> np.ndarray:
-    """J(t) = int_0^t e^{-(t - t')/tau} h(t') dt',  h = e^{-g t'} (2 - 3 e^{-g t'}) / sqrt(1 - e^{-g t'}).
+    """J(t) = int_0^t e^{-(t - t')/tau} h(t') dt' with
+    h(t') = e^{-g t'} (2 - 3 e^{-g t'}) / sqrt(1 - e^{-g t'}).
 
     Composite 24-point Gauss-Legendre on panels graded geometrically towards
     both places where the integrand varies fast: t' = t, where the kernel decays
@@ -331,7 +334,6 @@ def small_angle_load(t, growth_rate: float, relaxation_time: float, bending_modu
             # chunks bound the (times x panels x nodes) work arrays to a few MB
             memory = np.concatenate([_memory_integral(chunk, growth_rate, relaxation_time)
                                      for chunk in np.array_split(tp, -(-tp.size // 256))])
-            load[positive] = (bending_modulus * (math.pi / length) ** 2 * growth_rate
-                              * np.exp(-growth_rate * tp) / (2.0 * np.sqrt(-np.expm1(-growth_rate * tp)))
-                              * memory)
+            prefactor = growth_rate * np.exp(-growth_rate * tp) / (2.0 * np.sqrt(-np.expm1(-growth_rate * tp)))
+            load[positive] = bending_modulus * (math.pi / length) ** 2 * prefactor * memory
     return load[()] if load.ndim == 0 else load
