@@ -2,6 +2,6 @@
 
 - :mod:`.channel`: the two stress ODEs of the frictionless channel;
 - :mod:`.wrinkle`: the m_xx, m_yy, Y_k system of the wrinkling layer;
-- :mod:`.pore`: the SI's 1-D ansatz for a growing viscoelastic fluid in a pore
-  (its ODEs derived in :mod:`.pore_derivation`).
+- :mod:`.pore`: the SI's 1-D ansatz for the Navier-slip pore (derived in
+  :mod:`.pore_derivation`).
 """
