@@ -46,6 +46,7 @@ CORPUS = [
     ("porous-bad-slip", "scene: porous\nporous: {slip: 0}\n", [], "porous.slip: expected a number > 0"),
     ("porous-elastic", "scene: porous\nmaterial: {mu: 1, tau: .inf}\n", [], "material.tau: a pore needs a finite viscosity"),
     ("beam-zero-growth", "scene: beam\ngrowth: {rate: 0}\n", [], "growth.rate: the beam needs a uniform growth rate > 0"),
+    ("wrinkle-too-long", "scene: wrinkle\ngrowth: {rate: 10}\ntime: {end: 5}\n", [], "time.end: expected g * end <= 12"),
     ("wrinkle-bad-drag", "scene: wrinkle\nwrinkle: {drag: -1}\n", [], "wrinkle.drag: expected a number > 0"),
     ("unknown-option", None, ["--bogus"], "unrecognized arguments: --bogus"),
     ("bad-jobs", "scene: channel\n", ["--jobs", "0"], "--jobs: expected an integer >= 1"),

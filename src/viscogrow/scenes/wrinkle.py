@@ -46,6 +46,11 @@ def check(config) -> tuple[str, str] | None:
     growth = config.growth.expression
     if not growth.is_constant or not growth.value() > 0:
         return "growth.rate", f"the wrinkle model needs a uniform growth rate > 0, got {growth.source!r}"
+    if growth.value() * config.time.end > 12:
+        # the bending stiffness grows as e^{3 g t}: the ODEs become too stiff to finish,
+        # and the slender-layer model holds only to k a ~ 1 (g t ~ 2.3 by default)
+        return "time.end", (f"expected g * end <= 12, got {growth.value() * config.time.end:g}; "
+                            "the maximum amplitude comes at g t ~ 2")
     try:
         _parameters(config)
     except ValueError as err:
