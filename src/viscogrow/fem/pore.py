@@ -20,10 +20,11 @@ is 2.4e-4 for l = 6L and 5e-5 for l = 8L (1.6e-5 and 2e-5 for k_stress).
 
 Steady state: the growing-Maxwell equations without dS/dt, solved by Newton's
 method as one implicit-Euler step of length ``steady_time`` (1e8 time units: the
-term a (S - S_old)/dt is 1e-8 of the others), started from the reduced model's
-fields at every height (u = g y + v0), which are the answer in the developed
-region. Continuation in g tau is the caller's loop over this start (the reduced
-branch, :func:`viscogrow.reduced.pore.continue_in_gtau`). tau = 0 is one Stokes solve.
+term a (S - S_old)/dt is 1e-8 of the others; ``steady_steps`` > 1 marches there
+instead), started from the reduced model's fields at every height (u = g y + v0),
+which are the answer in the developed region. Continuation in g tau is the
+reduced branch (:func:`viscogrow.reduced.pore.continue_in_gtau`), whose solutions
+are passed as ``reduced``. tau = 0 is one Stokes solve.
 
 Permeability, measured in the developed middle y1 < y < y2 with the weight
 w(y) = (y - y1)^4 (y2 - y)^4 (zero outside, C^3 at y1 and y2):
@@ -52,11 +53,20 @@ The two definitions (both reported):
 
 The profile v_y(x)/<v_y> is sampled across the pore at mid-window, with <v_y>
 its Gauss-Legendre mean across the pore.
+
+What it shows (no-slip, l = 4L, h = L/8, developed outlet): k/k0 = 1.32588 (g tau
+= 0.1), 2.14964 (0.3), 2.6636 (0.4), the reduced values to 4e-5; from 0.45 on, as
+the midline stretching 2 g tau H(0) nears 1, the multiplier's k falls below the
+reduced one (0.05 % at 0.45, 1.8 % at 0.49) while k_stress stays within 0.4 %: the
+singular strand A ~ x^p of the stagnation line is not resolved, and its numerical
+y-variation leaks into p. Newton fails at 0.5 (the reduced A, the inflow and the
+start, oscillates there). The profiles carry no jet: v_y/<v_y> at the midline is
+1.4984, 1.4875, 1.4682 at g tau = 0.1, 0.3, 0.49, the reduced values to 3e-4.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import ufl
@@ -162,6 +172,9 @@ def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
                  comm: MPI.Comm = MPI.COMM_WORLD) -> tuple[FEMProblem, PoreSolution]:
     """The steady FEMProblem of the pore and the reduced solution behind its inflow and start."""
     reduced = reduced or solve_pore(params.reduced)
+    if reduced.parameters != replace(params.reduced, points=reduced.parameters.points):
+        raise ValueError(f"reduced: a solution for {params.reduced}, got one for "
+                         f"{reduced.parameters}")
     if not reduced.converged:
         raise ValueError(f"the reduced pore has no steady state here: {reduced.message}")
     mesh, facet_tags, names = channel_mesh(params.half_width, params.length, params.mesh_size,
