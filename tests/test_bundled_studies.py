@@ -114,3 +114,21 @@ def test_channel_fem_serial_and_two_ranks(tmp_path):
         for name in ("sigma_xx_final", "max_relative_error"):
             np.testing.assert_allclose(parallel["summary"][name][()], serial["summary"][name][()],
                                        rtol=1e-8)
+
+
+def test_fem_divergence_cuts_the_step_then_fails_keeping_the_good_steps(tmp_path):
+    """g = sqrt(0.5 - t) is NaN past t = 0.5: each step beyond is retried with dt halved
+    (4 times), then the run is marked failed with every step up to t = 0.5 kept, and
+    the command exits 1 with the attempts in one message."""
+    study = tmp_path / "nan.yaml"
+    study.write_text("scene: channel\nmodel: fem\nmaterial: {mu: 1.0, tau: 1.0}\n"
+                     "growth: {rate: 'sqrt(0.5 - t)'}\ntime: {end: 1.0, dt: 0.1}\n"
+                     "channel: {mesh: {size: 1.0}, fem: {scheme: euler, xdmf: false}}\n")
+    result = run_cli("run", str(study), "--out", str(tmp_path / "out"))
+    assert result.returncode == 1
+    assert "no converged step from t = 0.5 after 4 step cuts" in result.stderr
+    assert result.stderr.count("dt = ") == 5
+    with h5py.File(tmp_path / "out" / "results.h5", "r") as h5:
+        assert h5.attrs["status"] == "failed"
+        np.testing.assert_allclose(h5["timeseries/t"][()], [0.1, 0.2, 0.3, 0.4, 0.5])
+        assert np.all(np.isfinite(h5["timeseries/sigma_xx"][()]))

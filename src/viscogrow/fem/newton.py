@@ -131,6 +131,18 @@ class NewtonSolver:
         self.x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         return self.snes.getIterationNumber(), self.snes.getLinearSolveIterations()
 
+    def failure(self, error: Exception) -> str:
+        """What went wrong in the last solve, in a few words (SNES reason, |F|)."""
+        if isinstance(error, PETSc.Error):
+            reasons = {value: name for name, value in vars(PETSc.SNES.ConvergedReason).items()
+                       if isinstance(value, int)}
+            reason = self.snes.getConvergedReason()
+            if reason == 0:  # stopped before a reason was set, e.g. a NaN residual
+                return f"Newton stopped by PETSc error {getattr(error, 'ierr', '?')} (NaN or Inf?)"
+            return (f"Newton {reasons.get(reason, reason)} after {self.snes.getIterationNumber()} "
+                    f"iterations, |F| = {self.snes.getFunctionNorm():.3e}")
+        return str(error).splitlines()[0]
+
     def destroy(self) -> None:
         database = PETSc.Options()
         for key in self.options:

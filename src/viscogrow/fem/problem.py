@@ -97,6 +97,7 @@ class FEMProblem:
     newton_atol: float = 1e-12          # ... or absolute residual ...
     newton_stol: float = 1e-9           # ... or Newton update / solution (round-off floor)
     max_newton_iterations: int = 25
+    max_step_cuts: int = 4              # halvings of dt when a step's Newton solve fails
     probes: list[tuple[float, float]] = field(default_factory=list)
     xdmf_path: str | None = None
     xdmf_times: list[float] | None = None   # write at these times (nearest step) ...

@@ -16,6 +16,11 @@ extrapolation: S^{n+1} - S_pred = O(dt^2) measures the curvature of S(t).
 A step with err > 1 is repeated with a smaller dt; the next dt is
 dt min(2, max(0.2, 0.9 err^(-1/2))).
 
+A step whose Newton solve fails (PETSc reports divergence) or leaves NaN/Inf
+is repeated from the previous state with dt halved, up to
+``problem.max_step_cuts`` times; then :class:`FEMDivergence` is raised with
+the result up to the last good step.
+
 If no boundary prescribes the normal traction (no ``traction_free``
 boundary), p is fixed only up to a constant: one pressure dof is pinned
 (``boundary.py``) and after each solve p is shifted to zero mean.
@@ -98,6 +103,16 @@ class _StressLevels:
         return 0.0 if scale == 0.0 else difference / (tolerance * scale)
 
 
+class FEMDivergence(RuntimeError):
+    """A step whose Newton solve failed (or gave NaN/Inf) even after
+    ``problem.max_step_cuts`` halvings of dt. ``partial`` is the FEMResult up to
+    the last converged step; the message lists every failed attempt."""
+
+    def __init__(self, message: str, partial: FEMResult):
+        super().__init__(message)
+        self.partial = partial
+
+
 def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = None,
               on_step: Callable[[int, float, dict], None] | None = None) -> FEMResult:
     """Integrate from the initial state to ``problem.end_time``.
@@ -158,19 +173,43 @@ def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = No
         w.x.scatter_forward()
         return tuple(a + b + c for a, b, c in zip(first, second, third))
 
-    times, records = [], []
+    def result(times, records) -> FEMResult:
+        diagnostics_arrays = {key: np.array([record[key] for record in records])
+                              for key in (records[0] if records else {})}
+        velocity, pressure, *stresses = fields.extract(w)
+        return FEMResult(
+            t=np.array(times), diagnostics=diagnostics_arrays,
+            dofs=W.dofmap.index_map.size_global * W.dofmap.index_map_bs,
+            velocity=velocity, pressure=pressure, stresses=stresses, solution=w)
+
+    times, records, failures = [], [], []
     t, dt, previous_dt, step = 0.0, problem.dt, None, 0
     end = problem.end_time
     while t < end * (1 - 1e-12):
         dt = min(dt, end - t)
         if end - t - dt < 1e-9 * dt:
             dt = end - t
-        if problem.scheme == "euler":
-            newton_iterations, ksp_iterations = advance(t + dt, dt, None)
-        elif previous_dt is None:
-            newton_iterations, ksp_iterations = richardson_euler(t + dt, dt)
-        else:
-            newton_iterations, ksp_iterations = advance(t + dt, dt, previous_dt)
+        before = w_old.x.array.copy()
+        try:
+            if problem.scheme == "euler":
+                newton_iterations, ksp_iterations = advance(t + dt, dt, None)
+            elif previous_dt is None:
+                newton_iterations, ksp_iterations = richardson_euler(t + dt, dt)
+            else:
+                newton_iterations, ksp_iterations = advance(t + dt, dt, previous_dt)
+            if not mesh.comm.allreduce(bool(np.all(np.isfinite(w.x.array))), op=MPI.LAND):
+                raise FloatingPointError("NaN or Inf in the solution")
+        except (RuntimeError, FloatingPointError) as error:  # petsc4py's Error is a RuntimeError
+            w_old.x.array[:] = before
+            w.x.array[:] = before
+            failures.append(f"t = {t + dt:.6g}, dt = {dt:.3g}: {solver.failure(error)}")
+            if len(failures) > problem.max_step_cuts or dt / 2 < problem.min_dt:
+                raise FEMDivergence(
+                    f"no converged step from t = {t:.6g} after {len(failures) - 1} step cuts "
+                    f"({'; '.join(failures)})", result(times, records)) from None
+            dt /= 2
+            continue
+        failures.clear()
 
         next_dt = dt
         if problem.adaptive and previous_dt is not None:
@@ -216,10 +255,4 @@ def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = No
     if writer is not None:
         writer.close()
     solver.destroy()
-    diagnostics_arrays = {key: np.array([record[key] for record in records])
-                          for key in records[0]}
-    velocity, pressure, *stresses = fields.extract(w)
-    return FEMResult(
-        t=np.array(times), diagnostics=diagnostics_arrays,
-        dofs=W.dofmap.index_map.size_global * W.dofmap.index_map_bs,
-        velocity=velocity, pressure=pressure, stresses=stresses, solution=w)
+    return result(times, records)

@@ -22,7 +22,8 @@ import math
 
 import numpy as np
 
-from ..outputs import RunContext, RunResult, finish_legend, new_figure, save_figure, weissenberg_label
+from ..outputs import (RunContext, RunResult, SceneFailure, finish_legend, new_figure,
+                       save_figure, weissenberg_label)
 from .fem_study import FEMSection, build_problem, fem_run_result, solve
 
 NAME = "channel"
@@ -73,12 +74,14 @@ def run(config, model: str, context: RunContext) -> RunResult:
 def _run_fem(config, context: RunContext) -> RunResult:
     section = config.channel
     problem = build_problem(config, section, context)
-    result = solve(problem, context)
+    try:
+        result = solve(problem, context)
+    except SceneFailure as failure:
+        _wall_stress(failure.partial.timeseries)
+        raise
     growth, material = config.growth.expression, problem.material
     run_result = fem_run_result(result, {})
-    series = run_result.timeseries
-    if "sigma_nn_wall_right" in series:  # the wall stress the paper's sigma_xx is
-        series["sigma_xx"] = series["sigma_nn_wall_right"]
+    series = _wall_stress(run_result.timeseries)
     if _frictionless(section):
         run_result.summary.update(_against_closed_form(series, growth, material))
     elif len(material.modes) == 1 and material.modes[0].is_viscous and growth.is_constant:
@@ -86,6 +89,13 @@ def _run_fem(config, context: RunContext) -> RunResult:
     if len(material.modes) == 1 and growth.is_constant:
         run_result.summary["weissenberg"] = material.modes[0].weissenberg(growth.value())
     return run_result
+
+
+def _wall_stress(series: dict) -> dict:
+    """Name the right wall's normal traction sigma_xx, the paper's wall stress."""
+    if "sigma_nn_wall_right" in series:
+        series["sigma_xx"] = series["sigma_nn_wall_right"]
+    return series
 
 
 def _stokes_errors(config, problem, result) -> dict[str, float]:

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from typing import Any, Optional, Union
 
+import numpy as np
 from pydantic import Field, model_validator
 
 from ..config import NonNegativeNumber, PositiveNumber, Section
@@ -89,7 +90,8 @@ def _default_boundaries() -> dict[str, BoundarySection]:
 class DiscretisationSection(Section):
     """Time scheme (euler: order 1, bdf2: order 2), adaptive step, elements
     (Taylor-Hood P2/P1 for v, p; stresses DG with upwind fluxes or CG with SUPG),
-    substrate drag Gamma, the linear solver (mumps LU, or fieldsplit: GMRES with a
+    substrate drag Gamma, Newton iterations per solve and halvings of dt when a
+    step fails (``max_step_cuts``), the linear solver (mumps LU, or fieldsplit: GMRES with a
     Schur complement on v-p and a block preconditioner on the stress), PETSc options
     passed verbatim, probe points, and XDMF output every n steps (0: first and last)."""
 
@@ -104,6 +106,7 @@ class DiscretisationSection(Section):
     linear_solver: str = "mumps"
     petsc_options: dict[str, Union[str, float, int, bool]] = Field(default_factory=dict)
     max_newton_iterations: int = 25
+    max_step_cuts: int = 4
     probes: list[list[float]] = Field(default_factory=list)
     xdmf: bool = True
     xdmf_every: int = 0
@@ -161,7 +164,8 @@ def build_problem(config, section: FEMSection, context: RunContext):
     from ..geometry import channel_mesh, read_msh
 
     comm = context.comm or MPI.COMM_WORLD
-    logging.getLogger().setLevel(logging.WARNING)  # FFCx's JIT compiler logs every build
+    for handler in logging.getLogger().handlers:  # DOLFINx's; the JIT's distutils logs at INFO
+        handler.setLevel(logging.WARNING)
     mesh_section = section.mesh
     if mesh_section.file is not None:
         mesh, facet_tags, names = read_msh(mesh_section.file, comm)
@@ -184,25 +188,27 @@ def build_problem(config, section: FEMSection, context: RunContext):
         stress_family=options.stress_family, stabilisation=options.stabilisation,
         drag=options.drag, linear_solver=options.linear_solver,
         petsc_options=dict(options.petsc_options),
-        max_newton_iterations=options.max_newton_iterations,
+        max_newton_iterations=options.max_newton_iterations, max_step_cuts=options.max_step_cuts,
         probes=[tuple(p) for p in options.probes], xdmf_path=xdmf, xdmf_every=options.xdmf_every)
 
 
 def solve(problem, context: RunContext):
-    """solve_fem with progress; a Newton failure becomes a SceneFailure."""
-    from ..fem import solve_fem
+    """solve_fem with progress; a divergence past the step cuts becomes a SceneFailure
+    that keeps the run up to its last good step."""
+    from ..fem import FEMDivergence, solve_fem
     from ..outputs import SceneFailure
 
     try:
         return solve_fem(problem, lambda t: context.progress(t / problem.end_time))
-    except RuntimeError as err:  # the Newton solver's divergence
-        raise SceneFailure(str(err)) from None
+    except FEMDivergence as err:
+        raise SceneFailure(str(err), fem_run_result(err.partial, {})) from None
 
 
 def fem_run_result(result, summary: dict[str, Any]) -> RunResult:
     """FEMResult -> RunResult: every diagnostic as a time series, DOFs in the summary."""
     series = {"t": result.t, **result.diagnostics}
+    iterations = result.diagnostics.get("newton_iterations", np.zeros(0))
     summary = {"dofs": result.dofs,
-               "newton_iterations_mean": float(result.diagnostics["newton_iterations"][1:].mean())
-               if len(result.t) > 1 else 0.0, **summary}
+               "newton_iterations_mean": float(iterations.mean()) if iterations.size else 0.0,
+               **summary}
     return RunResult(series, summary)
