@@ -50,6 +50,7 @@ class RunContext:
     comm: Any  # the run's MPI communicator (None without MPI)
     folder: Path  # the study's output folder, for field files (XDMF)
     name: str = "run"  # file stem for this run's own files: "run" or "run<k>" in a sweep
+    resume: bool = False  # continue from this run's checkpoint, if it left one
 
 
 class SceneFailure(RuntimeError):

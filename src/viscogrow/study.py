@@ -111,11 +111,12 @@ def _label(swept: dict) -> str:
                      for k, v in swept.items())
 
 
-def _run_one(study: Study, index: int, comm, progress: Progress,
-             folder: Path) -> tuple[RunResult, str | None]:
+def _run_one(study: Study, index: int, comm, progress: Progress, folder: Path,
+             resume: bool = False) -> tuple[RunResult, str | None]:
     run = study.runs[index]
     progress.start_run(index, _label(run.swept))
-    context = RunContext(progress, comm, folder, f"run{index}" if study.swept_keys else "run")
+    context = RunContext(progress, comm, folder, f"run{index}" if study.swept_keys else "run",
+                         resume)
     try:
         result = study.scene.run(run.config, study.model, context)
     except SceneFailure as err:
@@ -127,28 +128,28 @@ def _run_one(study: Study, index: int, comm, progress: Progress,
     return result, None
 
 
-def _pool_run(job: tuple[str, tuple[str, ...], int, Path]) -> tuple[RunResult, str | None]:
+def _pool_run(job: tuple[str, tuple[str, ...], int, Path, bool]) -> tuple[RunResult, str | None]:
     """One run in a worker process: the study is rebuilt from its file and overrides
     (configs are validated again there: cheap, and nothing unpicklable crosses)."""
     from .config import load_study
 
-    source, overrides, index, folder = job
+    source, overrides, index, folder, resume = job
     study = load_study(source, list(overrides))
-    return _run_one(study, index, None, Progress(1, rank=1), folder)
+    return _run_one(study, index, None, Progress(1, rank=1), folder, resume)
 
 
-def _pooled_runs(study: Study, pending: list[int], jobs: int, folder: Path):
+def _pooled_runs(study: Study, pending: list[int], jobs: int, folder: Path, resume: bool):
     """(index, result, failure) in order, from ``jobs`` spawned worker processes."""
     import multiprocessing
 
-    tasks = [(study.source, study.overrides, index, folder) for index in pending]
+    tasks = [(study.source, study.overrides, index, folder, resume) for index in pending]
     with multiprocessing.get_context("spawn").Pool(min(jobs, len(tasks))) as pool:
         for index, (result, failure) in zip(pending, pool.imap(_pool_run, tasks)):
             yield index, result, failure
 
 
 def _spread_runs(study: Study, pending: list[int], world, progress: Progress, folder: Path,
-                 ranks_per_run: int):
+                 ranks_per_run: int, resume: bool):
     """(index, result, failure) from groups of ``ranks_per_run`` ranks (a communicator
     split), one run per group at a time, round-robin; each round's results are
     gathered on rank 0 from the group leaders (other ranks yield nothing)."""
@@ -158,7 +159,7 @@ def _spread_runs(study: Study, pending: list[int], world, progress: Progress, fo
     try:
         for first in range(0, len(pending), groups):
             chunk = pending[first:first + groups]
-            mine = (_run_one(study, chunk[group], comm, progress, folder)
+            mine = (_run_one(study, chunk[group], comm, progress, folder, resume)
                     if group < len(chunk) else None)
             gathered = world.gather(mine if comm.rank == 0 else None, root=0)
             if world.rank == 0:
@@ -225,11 +226,11 @@ def run_study(study: Study, out: str | None = None, overwrite: bool = False,
         pooled = (study.scene.parallel(study.model) == "runs" and size == 1 and jobs > 1
                   and len(pending) > 1)
         if size > 1:
-            outcomes = _spread_runs(study, pending, world, progress, folder, ranks_per_run)
+            outcomes = _spread_runs(study, pending, world, progress, folder, ranks_per_run, resume)
         elif pooled:
-            outcomes = _pooled_runs(study, pending, jobs, folder)
+            outcomes = _pooled_runs(study, pending, jobs, folder, resume)
         else:
-            outcomes = ((index, *_run_one(study, index, world, progress, folder))
+            outcomes = ((index, *_run_one(study, index, world, progress, folder, resume))
                         for index in pending)
         for index, result, failure in outcomes:
             run = study.runs[index]

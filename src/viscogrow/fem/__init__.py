@@ -5,6 +5,7 @@
                                   end_time=2.0, dt=0.01))
 """
 from viscogrow.fem.problem import BoundaryCondition, FEMProblem, FEMResult
-from viscogrow.fem.stepping import FEMDivergence, solve_fem
+from viscogrow.fem.stepping import FEMDivergence, has_checkpoint, solve_fem
 
-__all__ = ["BoundaryCondition", "FEMDivergence", "FEMProblem", "FEMResult", "solve_fem"]
+__all__ = ["BoundaryCondition", "FEMDivergence", "FEMProblem", "FEMResult", "has_checkpoint",
+           "solve_fem"]

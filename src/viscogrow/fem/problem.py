@@ -98,6 +98,9 @@ class FEMProblem:
     newton_stol: float = 1e-9           # ... or Newton update / solution (round-off floor)
     max_newton_iterations: int = 25
     max_step_cuts: int = 4              # halvings of dt when a step's Newton solve fails
+    checkpoint_path: str | None = None  # save the state every checkpoint_every steps ...
+    checkpoint_every: int = 0
+    restart_from: str | None = None     # ... and continue from such a checkpoint
     probes: list[tuple[float, float]] = field(default_factory=list)
     xdmf_path: str | None = None
     xdmf_times: list[float] | None = None   # write at these times (nearest step) ...
@@ -153,3 +156,4 @@ class FEMResult:
     pressure: Any
     stresses: list                # one per mode
     solution: Any = None          # the mixed Function (v, p, S_1..S_m)
+    restarted_at: float | None = None  # the checkpoint's time when restarted from one

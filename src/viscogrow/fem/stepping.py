@@ -21,6 +21,10 @@ is repeated from the previous state with dt halved, up to
 ``problem.max_step_cuts`` times; then :class:`FEMDivergence` is raised with
 the result up to the last good step.
 
+With ``checkpoint_path`` and ``checkpoint_every = n`` the state is saved every
+n steps (:func:`write_checkpoint`); ``restart_from`` continues from such a
+checkpoint and ends at the numbers of an uninterrupted run.
+
 If no boundary prescribes the normal traction (no ``traction_free``
 boundary), p is fixed only up to a constant: one pressure dof is pinned
 (``boundary.py``) and after each solve p is shifted to zero mean.
@@ -28,6 +32,9 @@ boundary), p is fixed only up to a constant: one pressure dof is pinned
 from __future__ import annotations
 
 import math
+import os
+import pickle
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -101,6 +108,32 @@ class _StressLevels:
             np.max(np.abs(new[self.dofs] - predicted), initial=0.0), op=MPI.MAX)
         scale = max(self.max_abs(new), self.history)
         return 0.0 if scale == 0.0 else difference / (tolerance * scale)
+
+
+def _checkpoint_file(path: str, comm) -> Path:
+    return Path(f"{path}.rank{comm.rank}-of-{comm.size}.pkl")
+
+
+def write_checkpoint(path: str, comm, state: dict) -> None:
+    """Each rank's part of the state after a step (its local arrays of w and the two
+    previous levels, the time-step history and the diagnostics so far), written to a
+    temporary file and renamed over the last one, so a kill never leaves it torn.
+    A restart needs the same mesh and number of ranks (the same partition)."""
+    target = _checkpoint_file(path, comm)
+    temporary = target.with_suffix(".tmp")
+    with open(temporary, "wb") as handle:
+        pickle.dump(state, handle)
+    os.replace(temporary, target)
+
+
+def read_checkpoint(path: str, comm) -> dict:
+    with open(_checkpoint_file(path, comm), "rb") as handle:
+        return pickle.load(handle)
+
+
+def has_checkpoint(path: str, comm) -> bool:
+    """Whether every rank finds its part of a checkpoint at ``path``."""
+    return comm.allreduce(_checkpoint_file(path, comm).exists(), op=MPI.LAND)
 
 
 class FEMDivergence(RuntimeError):
@@ -180,10 +213,20 @@ def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = No
         return FEMResult(
             t=np.array(times), diagnostics=diagnostics_arrays,
             dofs=W.dofmap.index_map.size_global * W.dofmap.index_map_bs,
-            velocity=velocity, pressure=pressure, stresses=stresses, solution=w)
+            velocity=velocity, pressure=pressure, stresses=stresses, solution=w,
+            restarted_at=restarted_at)
 
     times, records, failures = [], [], []
+    restarted_at = None
     t, dt, previous_dt, step = 0.0, problem.dt, None, 0
+    if problem.restart_from is not None:
+        state = read_checkpoint(problem.restart_from, mesh.comm)
+        for function, values in zip((w, w_old, w_older), state["arrays"]):
+            function.x.array[:] = values
+        stress_levels.history = state["stress_history"]
+        times, records = state["times"], state["records"]
+        t, dt, previous_dt, step = state["t"], state["dt"], state["previous_dt"], state["step"]
+        restarted_at = t
     end = problem.end_time
     while t < end * (1 - 1e-12):
         dt = min(dt, end - t)
@@ -237,6 +280,12 @@ def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = No
                       dt=previous_dt)
         times.append(t)
         records.append(values)
+        if problem.checkpoint_path and problem.checkpoint_every \
+                and step % problem.checkpoint_every == 0:
+            write_checkpoint(problem.checkpoint_path, mesh.comm, {
+                "arrays": [f.x.array.copy() for f in (w, w_old, w_older)],
+                "stress_history": stress_levels.history, "times": times, "records": records,
+                "t": t, "dt": dt, "previous_dt": previous_dt, "step": step})
 
         finished = t >= end * (1 - 1e-12)
         if writer is not None:
@@ -255,4 +304,6 @@ def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = No
     if writer is not None:
         writer.close()
     solver.destroy()
+    if problem.checkpoint_path and problem.checkpoint_every:  # finished: nothing to resume
+        _checkpoint_file(problem.checkpoint_path, mesh.comm).unlink(missing_ok=True)
     return result(times, records)

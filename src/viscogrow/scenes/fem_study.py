@@ -91,7 +91,8 @@ class DiscretisationSection(Section):
     """Time scheme (euler: order 1, bdf2: order 2), adaptive step, elements
     (Taylor-Hood P2/P1 for v, p; stresses DG with upwind fluxes or CG with SUPG),
     substrate drag Gamma, Newton iterations per solve and halvings of dt when a
-    step fails (``max_step_cuts``), the linear solver (mumps LU, or fieldsplit: GMRES with a
+    step fails (``max_step_cuts``), a checkpoint every n steps (``checkpoint_every``,
+    0: none; ``viscogrow run --resume`` continues an interrupted run from it), the linear solver (mumps LU, or fieldsplit: GMRES with a
     Schur complement on v-p and a block preconditioner on the stress), PETSc options
     passed verbatim, probe points, and XDMF output every n steps (0: first and last)."""
 
@@ -107,6 +108,7 @@ class DiscretisationSection(Section):
     petsc_options: dict[str, Union[str, float, int, bool]] = Field(default_factory=dict)
     max_newton_iterations: int = 25
     max_step_cuts: int = 4
+    checkpoint_every: int = 0
     probes: list[list[float]] = Field(default_factory=list)
     xdmf: bool = True
     xdmf_every: int = 0
@@ -177,8 +179,12 @@ def build_problem(config, section: FEMSection, context: RunContext):
     if unknown:
         raise ValueError(f"boundaries: {sorted(unknown)[0]!r} is not a boundary of the mesh "
                          f"({', '.join(sorted(names))})")
+    from ..fem import has_checkpoint
+
     options = section.fem
     xdmf = str(context.folder / f"{context.name}_fields.xdmf") if options.xdmf else None
+    checkpoint = str(context.folder / f"{context.name}_checkpoint")
+    restart = checkpoint if context.resume and has_checkpoint(checkpoint, comm) else None
     return FEMProblem(
         mesh, facet_tags, names, config.material.to_material(), config.growth.expression,
         {name: _boundary_condition(b) for name, b in section.boundaries.items()},
@@ -189,6 +195,8 @@ def build_problem(config, section: FEMSection, context: RunContext):
         drag=options.drag, linear_solver=options.linear_solver,
         petsc_options=dict(options.petsc_options),
         max_newton_iterations=options.max_newton_iterations, max_step_cuts=options.max_step_cuts,
+        checkpoint_path=checkpoint if options.checkpoint_every else None,
+        checkpoint_every=options.checkpoint_every, restart_from=restart,
         probes=[tuple(p) for p in options.probes], xdmf_path=xdmf, xdmf_every=options.xdmf_every)
 
 
@@ -211,4 +219,6 @@ def fem_run_result(result, summary: dict[str, Any]) -> RunResult:
     summary = {"dofs": result.dofs,
                "newton_iterations_mean": float(iterations.mean()) if iterations.size else 0.0,
                **summary}
+    if result.restarted_at is not None:
+        summary["restarted_at"] = result.restarted_at
     return RunResult(series, summary)
