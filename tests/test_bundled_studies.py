@@ -132,3 +132,18 @@ def test_fem_divergence_cuts_the_step_then_fails_keeping_the_good_steps(tmp_path
         assert h5.attrs["status"] == "failed"
         np.testing.assert_allclose(h5["timeseries/t"][()], [0.1, 0.2, 0.3, 0.4, 0.5])
         assert np.all(np.isfinite(h5["timeseries/sigma_xx"][()]))
+
+
+def test_porous_fem_agrees_with_the_reduced_model(tmp_path):
+    """The 2-D pore (P2/P1, DG1 stresses, h = 0.25) in its developed middle: tau = 0 gives
+    k0 (both definitions), and at g tau = 0.1 both FEM permeabilities are within 1e-3
+    of the reduced model's (measured 3e-4 for the multiplier, 8e-5 for the stress at
+    this mesh; fem.pore's tests show them falling with h)."""
+    out, h5 = run(tmp_path, "porous-fem", "--set", "sweep={material.tau: [0.0, 0.1]}")
+    with h5:
+        assert abs(h5["summary/k_ratio"][0] - 1) < 1e-4
+        assert abs(h5["summary/k_ratio_stress"][0] - 1) < 1e-4
+        assert h5["summary/k_multiplier_vs_reduced"][1] < 1e-3
+        assert h5["summary/k_stress_vs_reduced"][1] < 1e-3
+        assert h5["summary/k_ratio"][1] > 1.3  # the permeability rises with g tau
+    assert (out / "run1_fields.xdmf").exists() and (out / "permeability.png").exists()

@@ -21,8 +21,10 @@ Beside both, the paper's first-order prediction k/k0(g tau), eq.
 from __future__ import annotations
 
 import math
+from typing import Optional
 
 import numpy as np
+from pydantic import Field
 
 from ..config import NonNegativeNumber, PositiveNumber, Section as _Base
 from ..outputs import RunContext, RunResult, finish_legend, new_figure, save_figure
@@ -30,8 +32,24 @@ from ..outputs import RunContext, RunResult, finish_legend, new_figure, save_fig
 NAME = "porous"
 DESCRIPTION = "Navier-slip pore: permeability rises only with growth AND viscoelasticity"
 MODELS = {"viscous": "closed-form growing Stokes profiles: k = k0 with and without growth",
-          "reduced": "the SI's 1-D ansatz (six ODEs, derived here), continued in g tau"}
+          "reduced": "the SI's 1-D ansatz (six ODEs, derived here), continued in g tau",
+          "fem": "the 2-D pore on a Gmsh mesh (DOLFINx): through-flow or dead end, k two ways"}
 DEFAULT_MODEL = "reduced"
+MESH_MODELS = ("fem",)
+
+
+class PoreMeshSection(_Base):
+    """``porous.fem:`` the 2-D pore |x| < L, 0 < y < length (:mod:`viscogrow.fem.pore`):
+    drive through_flow (the reduced model's developed inflow at y = 0) or dead_end
+    (v = 0 there, filled by growth alone); outlet developed or traction_free; element
+    sizes inside and at the walls; the permeability is measured in the middle half."""
+
+    length: PositiveNumber = 4.0
+    drive: str = "through_flow"
+    outlet: str = "developed"
+    mesh_size: PositiveNumber = 0.25
+    wall_mesh_size: Optional[PositiveNumber] = None
+    xdmf: bool = True
 
 
 class Section(_Base):
@@ -51,6 +69,7 @@ class Section(_Base):
     points: int = 32
     weissenberg_max: PositiveNumber = 0.35
     continuation_step: PositiveNumber = 0.02
+    fem: PoreMeshSection = Field(default_factory=PoreMeshSection)
 
 
 def check(config) -> tuple[str, str] | None:
@@ -66,6 +85,13 @@ def check(config) -> tuple[str, str] | None:
         return "material.modes", "the porous scene models one Maxwell mode"
     if math.isinf(material.modes[0].viscosity):
         return "material.tau", "a pore needs a finite viscosity eta = mu tau (tau < .inf)"
+    if (config.model or DEFAULT_MODEL) == "fem":
+        from ..fem.pore import DRIVES, OUTLETS
+
+        for key, allowed in (("drive", DRIVES), ("outlet", OUTLETS)):
+            if getattr(section.fem, key) not in allowed:
+                return f"porous.fem.{key}", (f"expected one of {', '.join(allowed)}, "
+                                             f"got {getattr(section.fem, key)!r}")
     return None
 
 
@@ -83,7 +109,7 @@ def _first_order_curves(section, eta: float) -> dict[str, np.ndarray]:
 
 
 def run(config, model: str, context: RunContext) -> RunResult:
-    return (_run_reduced if model == "reduced" else _run_viscous)(config, context)
+    return {"reduced": _run_reduced, "viscous": _run_viscous, "fem": _run_fem}[model](config, context)
 
 
 def _permeability(flow, half_width: float, y: float) -> float:
@@ -124,7 +150,10 @@ def _run_viscous(config, context: RunContext) -> RunResult:
                      attrs={"profiles_note": "profiles at y = 0; v0 = mean axial velocity at y = 0"})
 
 
-def _run_reduced(config, context: RunContext) -> RunResult:
+def _reduced_branch(config):
+    """The reduced model continued in g tau from 0 to the run's g tau: (solution at the
+    run's g tau, groups with the branch and the first-order curves). A branch that ends
+    first raises SceneFailure keeping the branch (the message says where and why)."""
     from ..outputs import SceneFailure
     from ..reduced.pore import PoreParameters, continue_in_gtau
     from ..reference import darcy_permeability
@@ -140,19 +169,69 @@ def _run_reduced(config, context: RunContext) -> RunResult:
     steps = np.arange(0.0, target, section.continuation_step).tolist() + [target]
     branch = continue_in_gtau(parameters, steps if g > 0 else [0.0])
     converged = [s for s in branch if s.converged]
-    k0 = darcy_permeability(section.half_width, mode.viscosity, section.slip)
     groups = {"branch": {"weissenberg": np.array([s.parameters.gtau for s in converged]),
                          "k_ratio": np.array([s.permeability_ratio for s in converged])},
               "first_order": _first_order_curves(section, mode.viscosity)}
     coefficient = groups["first_order"].pop("coefficient_derived")
+    summary = {"k0": darcy_permeability(section.half_width, mode.viscosity, section.slip),
+               "first_order_coefficient": coefficient, "weissenberg": target}
     if not branch[-1].converged:
         # end_of_branch: the last converged continuation point (the message has the
         # end located by bisection)
-        partial = RunResult(summary={"k0": k0, "first_order_coefficient": coefficient,
-                                     "end_of_branch": float(groups["branch"]["weissenberg"][-1])
-                                     if converged else 0.0}, groups=groups)
-        raise SceneFailure(f"g tau = {target:g}: {branch[-1].message}", partial)
-    solution = branch[-1]
+        summary["end_of_branch"] = float(groups["branch"]["weissenberg"][-1]) if converged else 0.0
+        raise SceneFailure(f"g tau = {target:g}: {branch[-1].message}",
+                           RunResult(summary=summary, groups=groups))
+    return branch[-1], summary, groups
+
+
+def _run_fem(config, context: RunContext) -> RunResult:
+    """The 2-D pore by the FEM, started and fed by the reduced model's developed state."""
+    from mpi4py import MPI
+
+    from ..fem import FEMDivergence
+    from ..fem.fields import FieldWriter
+    from ..fem.pore import PoreFEMParameters, solve_pore_fem
+    from ..outputs import SceneFailure
+
+    section, mesh_section = config.porous, config.porous.fem
+    mode = config.material.to_material().modes[0]
+    reduced, summary, groups = _reduced_branch(config)
+    parameters = PoreFEMParameters(
+        half_width=section.half_width, length=mesh_section.length, viscosity=mode.viscosity,
+        relaxation_time=mode.relaxation_time, slip=section.slip,
+        growth_rate=config.growth.expression.value(), mean_inflow=section.mean_inflow,
+        drive=mesh_section.drive, outlet=mesh_section.outlet, mesh_size=mesh_section.mesh_size,
+        wall_mesh_size=mesh_section.wall_mesh_size, reduced_points=section.points)
+    try:
+        result = solve_pore_fem(parameters, reduced, context.comm or MPI.COMM_WORLD)
+    except FEMDivergence as error:  # stiff stress transport at high g tau
+        raise SceneFailure(f"g tau = {summary['weissenberg']:g}: {error}",
+                           RunResult(summary=summary, groups=groups)) from None
+    k0 = summary["k0"]
+    summary.update({name: float(result[name]) for name in
+                    ("k_multiplier", "k_stress", "reduced_k_multiplier", "reduced_k_stress")})
+    summary.update({"permeability": summary["k_multiplier"], "k_ratio": summary["k_multiplier"] / k0,
+                    "k_ratio_stress": summary["k_stress"] / k0,
+                    "k_multiplier_vs_reduced": abs(summary["k_multiplier"] /
+                                                   summary["reduced_k_multiplier"] - 1),
+                    "k_stress_vs_reduced": abs(summary["k_stress"] / summary["reduced_k_stress"] - 1),
+                    "dofs": result["dofs"], "newton_iterations": result["newton_iterations"]})
+    groups["profiles"] = {"x": result["profile_x"], "v_y_over_mean": result["profile"],
+                          "reduced_x": result["reduced_profile_x"],
+                          "reduced_v_y_over_mean": result["reduced_profile"]}
+    if mesh_section.xdmf:
+        writer = FieldWriter(str(context.folder / f"{context.name}_fields.xdmf"),
+                             result["velocity"].function_space.mesh, 1)
+        writer.write(0.0, result["velocity"], result["pressure"], result["stress"])
+        writer.close()
+    return RunResult(summary=summary, groups=groups,
+                     attrs={"drive": mesh_section.drive, "outlet": mesh_section.outlet})
+
+
+def _run_reduced(config, context: RunContext) -> RunResult:
+    section = config.porous
+    solution, summary, groups = _reduced_branch(config)
+    target = summary["weissenberg"]
     x = np.concatenate([-solution.x[::-1], solution.x[1:]])  # the whole pore, by symmetry
 
     def whole(values, odd=False):
@@ -162,14 +241,13 @@ def _run_reduced(config, context: RunContext) -> RunResult:
                           "v_y_over_mean": whole(solution.velocity_profile),
                           "A": whole(solution.A), "B": whole(solution.B, odd=True),
                           "C": whole(solution.C), "D": whole(solution.D)}
-    summary = {"k0": k0, "permeability": solution.permeability,
-               "k_ratio": solution.permeability_ratio, "weissenberg": target,
-               "first_order_coefficient": coefficient,
+    summary.update({"permeability": solution.permeability,
+               "k_ratio": solution.permeability_ratio,
                "k_ratio_first_order_paper": float(np.interp(
                    target, groups["first_order"]["weissenberg"], groups["first_order"]["k_ratio_paper"]))
                if target <= section.weissenberg_max else math.nan,
                "midline_stretching": solution.midline_stretching,
-               "newton_iterations": solution.iterations}
+               "newton_iterations": solution.iterations})
     return RunResult(summary=summary, groups=groups)
 
 
@@ -178,13 +256,16 @@ def figures(study, runs, folder) -> None:
     for run, (_, result) in zip(study.runs, runs):
         if "profiles" in result.groups:
             prof = result.groups["profiles"]
-            label = (f"gτ = {result.summary['weissenberg']:g}" if study.model == "reduced"
-                     else f"g = {run.config.growth.expression.value():g}")
+            label = (f"g = {run.config.growth.expression.value():g}" if study.model == "viscous"
+                     else f"gτ = {result.summary['weissenberg']:g}")
             profiles.plot(prof["x"], prof["v_y_over_mean"], label=label)
+        if "k_ratio_stress" in result.summary:  # the FEM: both definitions
+            ratio.plot(result.summary["weissenberg"], result.summary["k_ratio"], "C3s")
+            ratio.plot(result.summary["weissenberg"], result.summary["k_ratio_stress"], "C2^")
         if "branch" in result.groups:
             branch = result.groups["branch"]
             ratio.plot(branch["weissenberg"], branch["k_ratio"], "C0-", lw=1)
-            if "k_ratio" in result.summary:
+            if "k_ratio" in result.summary and study.model == "reduced":
                 ratio.plot(result.summary["weissenberg"], result.summary["k_ratio"], "C0o")
         elif "k_ratio" in result.summary:
             ratio.plot(0.0, result.summary["k_ratio"], "ko")
@@ -194,10 +275,13 @@ def figures(study, runs, folder) -> None:
                    label="paper's first-order prediction, eq. darcy-visc")
         ratio.plot(curve["weissenberg"], curve["k_ratio_derived"], "k:",
                    label=f"first order derived from the model, 1 + {runs[0][1].summary.get('first_order_coefficient', 3):.3g} gτ")
-    ratio.plot([], [], "C0o-" if study.model == "reduced" else "ko",
-               label="reduced 1-D model" if study.model == "reduced" else "growing Stokes (exact)")
+    if study.model == "fem":
+        ratio.plot([], [], "C3s", label="FEM, k from the multiplier p (the paper's)")
+        ratio.plot([], [], "C2^", label="FEM, k from the mean axial stress (a measurement's)")
+    ratio.plot([], [], "ko" if study.model == "viscous" else "C0-",
+               label="growing Stokes (exact)" if study.model == "viscous" else "reduced 1-D model")
     profiles.set(xlabel="x", ylabel="v_y / <v_y>", title="axial velocity across the pore")
-    ratio.set(xlabel="gτ", ylabel="k / k0", ylim=(0.9, None), title="pore permeability")
+    ratio.set(xlabel="gτ", ylabel="k / k0", title="pore permeability")
     finish_legend(profiles)
     finish_legend(ratio)
     save_figure(fig, folder / "permeability.png")
