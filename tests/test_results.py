@@ -60,6 +60,14 @@ def test_sweep_layout_and_overrides(cli, tmp_path):
         assert h5["runs/3"].attrs["growth.rate"] == pytest.approx(0.4)
         assert h5["runs/3/timeseries/t"][-1] == pytest.approx(5.0)  # --set applied
         assert h5["runs/3"].attrs["status"] == "complete"
+        summary = {name: h5["summary"][name][()] for name in h5["summary"]}
+    rows = (tmp_path / "out" / "summary.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    table = np.array([[float(v) for v in row.split(",")] for row in rows[1:]])
+    assert header[:2] == ["growth.rate", "material.tau"] and table.shape == (6, len(header))
+    for column, name in enumerate(header):
+        np.testing.assert_allclose(table[:, column], summary[name], rtol=1e-11)
+    assert (tmp_path / "out" / "sweep.png").exists()
 
 
 ENV = {**os.environ, **MPI_ENV, "PYTHONPATH": str(REPO / "src")}

@@ -187,6 +187,19 @@ def read_finished_runs(path: Path, swept_keys: list[str]) -> tuple[dict, dict[in
         return attrs, finished
 
 
+def write_summary_csv(path: Path, runs: list[tuple[dict, RunResult]]) -> None:
+    """The sweep's /summary table as CSV: one row per run, swept keys first."""
+    import csv
+
+    table = sweep_summary(runs)
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(list(table))
+        for row in zip(*table.values()):
+            writer.writerow([f"{value:.12g}" if isinstance(value, (float, np.floating))
+                             else value for value in row])
+
+
 def read_timeseries(path: Path, run: int | None = None) -> dict[str, np.ndarray]:
     """The time series of a single run (``run=None``) or of ``/runs/<run>``."""
     with h5py.File(path, "r") as h5:

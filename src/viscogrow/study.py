@@ -30,10 +30,11 @@ from pathlib import Path
 from . import __version__
 from .config import ConfigError, Study
 from .outputs import (STATUS_COMPLETE, STATUS_FAILED, STATUS_INCOMPLETE, ResultsFile,
-                      RunContext, RunResult, SceneFailure, read_finished_runs)
+                      RunContext, RunResult, SceneFailure, new_figure, read_finished_runs,
+                      save_figure, write_summary_csv)
 from .progress import Progress
 
-RESULTS_NAME, CONFIG_NAME = "results.h5", "config.yaml"
+RESULTS_NAME, CONFIG_NAME, SUMMARY_CSV = "results.h5", "config.yaml", "summary.csv"
 
 
 @dataclass
@@ -243,8 +244,12 @@ def run_study(study: Study, out: str | None = None, overwrite: bool = False,
                 if failure:
                     failures.append(f"run {index} ({_label(run.swept) or 'single'}): {failure}")
         progress.close()
+        if rank == 0 and sweep:
+            write_summary_csv(folder / SUMMARY_CSV, results.ordered)
         if rank == 0 and study.config.output.figures:
             study.scene.figures(study, results.ordered, folder)
+            if sweep:
+                headline_figure(study, results.ordered, folder)
     except BaseException:
         progress.close()
         if rank == 0 and results is not None:
@@ -260,6 +265,31 @@ def run_study(study: Study, out: str | None = None, overwrite: bool = False,
         for failure in failures:
             print(f"viscogrow: failed: {failure}", file=sys.stderr)
     return Outcome(folder, failures)
+
+
+def headline_figure(study: Study, runs: list[tuple[dict, RunResult]], folder: Path) -> None:
+    """``sweep.png``: the scene's headline quantity against the first swept key
+    (log axis for a positive key spanning more than a decade); failed runs are left out."""
+    key = study.swept_keys[0]
+    points, name = [], "headline"
+    for run, (swept, result) in zip(study.runs, runs):
+        if result.status != STATUS_COMPLETE or not isinstance(swept[key], (int, float)):
+            continue
+        name, value, _ = study.scene.headline(run.config, result)
+        points.append((float(swept[key]), value))
+    if len(points) < 2:
+        return
+    points.sort()
+    fig, (axes,) = new_figure()
+    axes.plot(*zip(*points), "o-")
+    keys = [p for p, _ in points]
+    if keys[0] > 0 and keys[-1] / keys[0] > 10:
+        axes.set_xscale("log")
+    magnitudes = [abs(v) for _, v in points if v]
+    if magnitudes and max(magnitudes) / min(magnitudes) > 1e3:  # e.g. across g tau = 1
+        axes.set_yscale("symlog", linthresh=min(magnitudes))
+    axes.set(xlabel=key, ylabel=name, title=f"{study.config.scene} ({study.model}): {name} vs {key}")
+    save_figure(fig, folder / "sweep.png")
 
 
 def _config_text(study: Study) -> str:
