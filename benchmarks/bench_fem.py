@@ -69,8 +69,8 @@ def channel_run(mesh_size: float, dt: float, linear_solver: str, on_step):
                                   end_time=STEPS * dt, dt=dt, linear_solver=linear_solver),
                        on_step=on_step)
     exact = channel_sigma_xx(result.t, g, material)
-    error = np.max(np.abs(result.diagnostics["sigma_nn_wall_right"] - exact)) / np.max(np.abs(exact))
-    return result, error
+    error = np.abs(result.diagnostics["sigma_nn_wall_right"] - exact)
+    return result, np.max(error) / np.max(np.abs(exact))
 
 
 def manufactured_run(mesh_size: float, dt: float, linear_solver: str, on_step):
@@ -91,10 +91,12 @@ def measure(case: str, mesh_size: float, dt: float, linear_solver: str) -> dict:
     result, error = RUNS[case](mesh_size, dt, linear_solver,
                                lambda step, t, values: ends.append(time.perf_counter()))
     bdf2_steps = slice(1, None)
-    return {"case": case, "h": mesh_size, "dt": dt, "dofs": result.dofs, "ranks": MPI.COMM_WORLD.size,
-            "solver": linear_solver, "seconds_per_step": (ends[-1] - ends[0]) / (len(ends) - 1),
-            "newton_per_step": float(np.mean(result.diagnostics["newton_iterations"][bdf2_steps])),
-            "ksp_per_step": float(np.mean(result.diagnostics["ksp_iterations"][bdf2_steps])),
+    diagnostics = result.diagnostics
+    return {"case": case, "h": mesh_size, "dt": dt, "dofs": result.dofs,
+            "ranks": MPI.COMM_WORLD.size, "solver": linear_solver,
+            "seconds_per_step": (ends[-1] - ends[0]) / (len(ends) - 1),
+            "newton_per_step": float(np.mean(diagnostics["newton_iterations"][bdf2_steps])),
+            "ksp_per_step": float(np.mean(diagnostics["ksp_iterations"][bdf2_steps])),
             "error": float(error)}
 
 
@@ -126,9 +128,9 @@ def print_table(rows: list[dict], dt_rule: str) -> None:
     print(header)
     print("-" * len(header))
     for row in sorted(rows, key=lambda r: (r["case"], -r["h"], r["solver"], r["ranks"])):
-        print(f"{row['case']:<13}{row['h']:>8.4g}{row['dt']:>8.4g}{row['dofs']:>9d}{row['ranks']:>6d}  "
-              f"{row['solver']:<11}{row['seconds_per_step']:>9.3f}{row['newton_per_step']:>12.2f}"
-              f"{row['ksp_per_step']:>10.1f}{row['error']:>11.2e}")
+        print(f"{row['case']:<13}{row['h']:>8.4g}{row['dt']:>8.4g}{row['dofs']:>9d}"
+              f"{row['ranks']:>6d}  {row['solver']:<11}{row['seconds_per_step']:>9.3f}"
+              f"{row['newton_per_step']:>12.2f}{row['ksp_per_step']:>10.1f}{row['error']:>11.2e}")
     print("error: channel max |sigma_xx - closed form| / max |closed form| over the run; "
           "manufactured ||S_h - S|| / ||S|| at the end")
     print("2-rank speed-up (serial s/step / 2-rank s/step) on the largest mesh:")

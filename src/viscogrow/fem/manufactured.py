@@ -106,8 +106,17 @@ def _mode_stresses(base, slope, history: str, number_of_modes: int):
                  for i in range(number_of_modes))
 
 
+def _parse(text: str) -> sympy.Expr:
+    return sympy.sympify(text, locals={"x": X, "y": Y, "t": T})
+
+
 def _to_expression(expression: sympy.Expr) -> Expression:
     return Expression.parse(str(expression))
+
+
+def _components(tensor: sympy.Matrix) -> list[Expression]:
+    """The stored components (xx, xy, yy) of a symmetric 2x2 tensor."""
+    return [_to_expression(tensor[j, k]) for j, k in ((0, 0), (0, 1), (1, 1))]
 
 
 class ManufacturedSolution:
@@ -120,8 +129,8 @@ class ManufacturedSolution:
             raise ValueError(f"{len(fields.stresses)} exact stresses for "
                              f"{len(material.modes)} modes")
         self.material = material
-        psi, phi, p = (sympy.sympify(text, locals={"x": X, "y": Y, "t": T})
-                       for text in (fields.stream_function, fields.potential, fields.pressure))
+        psi, phi, p = (_parse(text) for text in
+                       (fields.stream_function, fields.potential, fields.pressure))
         v = sympy.Matrix([psi.diff(Y) + phi.diff(X), -psi.diff(X) + phi.diff(Y)])
         g = phi.diff(X, 2) + phi.diff(Y, 2)
         L = v.jacobian([X, Y])
@@ -131,8 +140,7 @@ class ManufacturedSolution:
 
         stresses, sources = [], []
         for components, mode in zip(fields.stresses, material.modes):
-            xx, xy, yy = (sympy.sympify(text, locals={"x": X, "y": Y, "t": T})
-                          for text in components)
+            xx, xy, yy = (_parse(text) for text in components)
             S = sympy.Matrix([[xx, xy], [xy, yy]])
             a, b, c = mode.constitutive_coefficients()
             transport = S.diff(T) + S.diff(X) * v[0] + S.diff(Y) * v[1] - K * S - S * K.T
@@ -145,10 +153,8 @@ class ManufacturedSolution:
         self.growth_rate = _to_expression(g)
         self._velocity = [_to_expression(component) for component in v]
         self._pressure = _to_expression(p)
-        self._stresses = [[_to_expression(S[j, k]) for j, k in ((0, 0), (0, 1), (1, 1))]
-                          for S in stresses]
-        self._sources = [[_to_expression(Q[j, k]) for j, k in ((0, 0), (0, 1), (1, 1))]
-                         for Q in sources]
+        self._stresses = [_components(S) for S in stresses]
+        self._sources = [_components(Q) for Q in sources]
         self._body_force = [_to_expression(component) for component in body_force]
 
     # exact fields
