@@ -63,8 +63,10 @@ def spatial_rates(material: Material) -> np.ndarray:
 
     With S = S^0(x) + t S^1(x) the BDF2 (and its Richardson-Euler start)
     quotients are exact for S, so the time step only enters through the
-    time variation of the spatial error: at h = 1/8 the errors change by
-    under 2% between dt = 0.2, 0.1 and 0.05 (measured)."""
+    time variation of the spatial error: at h = 1/8, dt = 0.2, 0.1 and 0.05
+    change the Oldroyd-B errors by under 2% (measured); for UCM the v errors
+    by up to 25% (its v carries the discrete stress transport, see below).
+    dt = 0.1 on every mesh."""
     solution = ManufacturedSolution(trigonometric_fields(), material)
     spacings, errors = [], []
     for size in (0.5, 0.25, 0.125, 0.0625):
