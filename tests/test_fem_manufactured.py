@@ -65,7 +65,7 @@ def spatial_rates(material: Material) -> np.ndarray:
     quotients are exact for S, so the time step only enters through the
     time variation of the spatial error: at h = 1/8, dt = 0.2, 0.1 and 0.05
     change the Oldroyd-B errors by under 2% (measured); for UCM the v errors
-    by up to 25% (its v carries the discrete stress transport, see below).
+    by up to 26% (its v carries the discrete stress transport, see below).
     dt = 0.1 on every mesh."""
     solution = ManufacturedSolution(trigonometric_fields(), material)
     spacings, errors = [], []
