@@ -94,11 +94,13 @@ def test_small_angle_beam_is_independent_of_gtau(tmp_path):
 
 
 def test_stokes_slip_on_a_mesh_gives_k0(tmp_path):
-    """P2/P1 on h = 0.1: the cubic v_x is not in P2 (L2 error ~1e-4); k within 1e-5."""
+    """P2/P1 on h = 0.1: the cubic v_x is not in P2 (L2 velocity error ~2e-4, measured
+    1.6e-4); k, a mean over the pore, is more accurate (measured 2.9e-6 on gmsh 4.8's mesh,
+    1.1e-5 on gmsh 4.13's, Debian 13): 1e-4 bounds the discretisation error of both."""
     out, h5 = run(tmp_path, "stokes-slip")
     with h5:
         assert h5["summary/velocity_relative_l2_error"][()] < 1e-3
-        assert h5["summary/permeability_relative_error"][()] < 1e-5
+        assert h5["summary/permeability_relative_error"][()] < 1e-4
     assert (out / "run_fields.xdmf").exists()
 
 
