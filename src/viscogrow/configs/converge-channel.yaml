@@ -1,4 +1,4 @@
-# Converge study: the channel ODE's output step (time.dt) against the closed form
+# Converge study: the channel ODE's tolerance (channel.rtol) against the closed form
 scene: channel
 model: reduced
 material: {mu: 1.0, tau: 1.0}

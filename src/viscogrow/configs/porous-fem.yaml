@@ -1,5 +1,5 @@
-# The 2-D pore on a mesh (through-flow, no-slip): permeability by the multiplier and by the
-# axial stress, against the reduced 1-D model, and v_y/<v_y> across the pore
+# The 2-D pore on a mesh (through-flow, no-slip): k two ways against the reduced model
+# (by the multiplier p and by the mean axial stress), and v_y/<v_y> across the pore
 scene: porous
 model: fem
 material: {eta: 1.0, tau: 0.1}
