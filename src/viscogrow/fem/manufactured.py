@@ -41,7 +41,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
 import sympy
 import ufl
 from dolfinx import fem
@@ -77,7 +76,7 @@ def trigonometric_fields(number_of_modes: int = 1, stress_history: str = "t",
     growth_amplitude = "(1 + sin(2*t))/8"
     base = (f"0.5*sin({k}*x)*cos(pi*y) + 0.2",
             f"0.3*cos({k}*x)*sin({k}*y)",
-            f"0.4*cos(pi*x*y) - 0.1")
+            "0.4*cos(pi*x*y) - 0.1")
     slope = (f"0.2*cos({k}*(x + y))", f"0.1*sin(pi*x)*cos({k}*y)", f"0.3*sin({k}*x - y)")
     return ManufacturedFields(
         stream_function="y/2 + (1 + sin(t)/2)*sin(pi*x)*sin(pi*y)/10",
