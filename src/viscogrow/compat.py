@@ -129,9 +129,17 @@ def interpolation_points(space):
 
 
 def expression(ufl_expression, space):
-    """A compiled expression evaluated at the interpolation points of ``space``."""
+    """A compiled expression evaluated at the interpolation points of ``space``.
+
+    DOLFINx takes the mesh from the expression, so a constant (no spatial
+    coordinate in it) gets ``space``'s mesh by adding (x - x) e, which UFL does
+    not fold away (it folds 0 * e)."""
+    import ufl
     from dolfinx import fem
 
+    if ufl.domain.extract_unique_domain(ufl_expression) is None:
+        x = ufl.SpatialCoordinate(space.mesh)
+        ufl_expression = ufl_expression + (x[0] - x[0]) * ufl_expression
     return fem.Expression(ufl_expression, interpolation_points(space))
 
 

@@ -140,12 +140,6 @@ class FEMSection(Section):
     fem: DiscretisationSection = Field(default_factory=DiscretisationSection)
 
 
-def _on_mesh(expression: Expression, x, t):
-    """UFL of a component; a constant gets the mesh's coordinate (times 0) so that the
-    compiled interpolation of the boundary data knows its domain."""
-    return expression.to_ufl(x, t) + (x[0] - x[0])  # UFL folds 0 * x[0] away, not this
-
-
 def _boundary_condition(section: BoundarySection):
     import ufl
 
@@ -154,11 +148,11 @@ def _boundary_condition(section: BoundarySection):
     velocity = stress = None
     if section.velocity is not None:
         components = [Expression.parse(c) for c in section.velocity]
-        velocity = lambda x, t: ufl.as_vector([_on_mesh(c, x, t) for c in components])  # noqa: E731
+        velocity = lambda x, t: ufl.as_vector([c.to_ufl(x, t) for c in components])  # noqa: E731
     if section.stress is not None:
         xx, xy, yy = (Expression.parse(c) for c in section.stress)
         stress = lambda x, t, mode: ufl.as_matrix(  # noqa: E731
-            [[_on_mesh(xx, x, t), _on_mesh(xy, x, t)], [_on_mesh(xy, x, t), _on_mesh(yy, x, t)]])
+            [[xx.to_ufl(x, t), xy.to_ufl(x, t)], [xy.to_ufl(x, t), yy.to_ufl(x, t)]])
     return BoundaryCondition(section.kind, slip=section.slip, velocity=velocity, stress=stress)
 
 
