@@ -72,12 +72,13 @@ import numpy as np
 import ufl
 from dolfinx import fem
 from mpi4py import MPI
+from scipy.integrate import simpson
 from scipy.interpolate import BarycentricInterpolator
 
 from viscogrow import compat
 from viscogrow.expressions import Expression
 from viscogrow.fem.problem import BoundaryCondition, FEMProblem
-from viscogrow.fem.stepping import solve_fem
+from viscogrow.fem.stepping import FEMDivergence, solve_fem
 from viscogrow.geometry import channel_mesh
 from viscogrow.material import Material, MaxwellMode
 from viscogrow.reference import darcy_permeability
@@ -85,6 +86,7 @@ from viscogrow.reduced.pore import PoreParameters, PoreSolution, solve_pore
 
 DRIVES = ("through_flow", "dead_end")
 OUTLETS = ("developed", "traction_free")
+STARTS = ("reduced", "continuation")    # Newton's start: pore_problem, continue_pore_fem
 WINDOW_QUADRATURE_DEGREE = 16
 PROFILE_FIELDS = {"F": -1, "H": 1, "B": -1, "C": 1, "D": 1, "A": 1}  # name: parity in x
 
@@ -111,6 +113,7 @@ class PoreFEMParameters:
     window: tuple[float, float] | None = None
     reduced_points: int = 48          # collocation points of the reduced inflow/start
     profile_points: int = 41
+    grid_points: tuple[int, int] = (21, 41)   # (nx odd, ny) velocity samples (the jet)
     steady_time: float = 1e8          # in units of the reduced model's time scale ...
     steady_steps: int = 1             # ... marched in this many implicit-Euler steps
 
@@ -168,18 +171,27 @@ def _reduced_state(fields: dict, axial):
     return velocity, stress
 
 
+def pore_mesh(params: PoreFEMParameters, comm: MPI.Comm = MPI.COMM_WORLD):
+    """(mesh, facet_tags, names) of the pore."""
+    return channel_mesh(params.half_width, params.length, params.mesh_size,
+                        params.wall_mesh_size, params.grading_distance, comm=comm)
+
+
 def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
-                 comm: MPI.Comm = MPI.COMM_WORLD) -> tuple[FEMProblem, PoreSolution]:
-    """The steady FEMProblem of the pore and the reduced solution behind its inflow and start."""
+                 comm: MPI.Comm = MPI.COMM_WORLD, mesh=None,
+                 start: tuple | None = None) -> tuple[FEMProblem, PoreSolution]:
+    """The steady FEMProblem of the pore and the reduced solution behind its inflow.
+
+    Newton starts from the reduced fields, or from ``start`` = (velocity, stress), the
+    Functions of a converged FEM state on the same ``mesh`` (= :func:`pore_mesh`'s
+    triple; built here if None): the FEM's own continuation in g tau."""
     reduced = reduced or solve_pore(params.reduced)
     if reduced.parameters != replace(params.reduced, points=reduced.parameters.points):
         raise ValueError(f"reduced: a solution for {params.reduced}, got one for "
                          f"{reduced.parameters}")
     if not reduced.converged:
         raise ValueError(f"the reduced pore has no steady state here: {reduced.message}")
-    mesh, facet_tags, names = channel_mesh(params.half_width, params.length, params.mesh_size,
-                                           params.wall_mesh_size, params.grading_distance,
-                                           comm=comm)
+    mesh, facet_tags, names = mesh or pore_mesh(params, comm)
     fields = _profile_functions(mesh, reduced)
     g, v0 = reduced.parameters.growth_rate, reduced.parameters.mean_inflow
 
@@ -202,11 +214,17 @@ def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
         S = state(x)[1]
         return ufl.as_vector([S[0, 0], S[0, 1], S[1, 1]])
 
+    def start_velocity(x):
+        return state(x)[0]
+
+    if start is not None:
+        start_velocity, start_stress = (lambda x: start[0]), (lambda x, i: start[1])
+
     problem = FEMProblem(
         mesh, facet_tags, names, Material((mode,)), Expression.parse(params.growth_rate),
         {"wall_left": wall, "wall_right": wall, "bottom": bottom, "top": top},
         end_time=steady, dt=steady / params.steady_steps, scheme="euler",
-        initial_stress=start_stress, initial_velocity=lambda x: state(x)[0])
+        initial_stress=start_stress, initial_velocity=start_velocity)
     return problem, reduced
 
 
@@ -231,32 +249,60 @@ def measure_permeability(mesh, velocity, pressure, stress, window) -> dict[str, 
     return {"k_multiplier": -flux / pressure_gradient, "k_stress": flux / stress_gradient}
 
 
+def sample(mesh, function, points: np.ndarray) -> np.ndarray:
+    """Values of ``function`` at the (N, 2) ``points``, on every rank."""
+    samples = np.column_stack([points, np.zeros(len(points))])
+    cells = compat.cells_containing(mesh, samples)
+    mine = cells >= 0
+    local = np.zeros((len(points), function.function_space.num_sub_spaces or 1))
+    local[mine] = function.eval(samples[mine], cells[mine])
+    # a point on a partition boundary is found by several ranks: average their values
+    counts = mesh.comm.allreduce(mine.astype(float), op=MPI.SUM)
+    return mesh.comm.allreduce(local, op=MPI.SUM) / counts[:, None]
+
+
 def velocity_profile(mesh, velocity, half_width: float, height: float, points: int):
     """x and v_y(x)/<v_y> across the pore at y = height (Gauss-Legendre mean)."""
     nodes, weights = np.polynomial.legendre.leggauss(points)
     x = half_width * nodes
-    samples = np.column_stack([x, np.full(points, height), np.zeros(points)])
-    cells = compat.cells_containing(mesh, samples)
-    mine = cells >= 0
-    local = np.zeros(points)
-    local[mine] = velocity.eval(samples[mine], cells[mine])[:, 1]
-    # a point on a partition boundary is found by several ranks: average their values
-    counts = mesh.comm.allreduce(mine.astype(float), op=MPI.SUM)
-    v_y = mesh.comm.allreduce(local, op=MPI.SUM) / counts
+    v_y = sample(mesh, velocity, np.column_stack([x, np.full(points, height)]))[:, 1]
     return x, v_y / (weights @ v_y / 2)
 
 
+def velocity_grid(mesh, velocity, half_width: float, length: float, points: tuple[int, int]):
+    """x (nx), y (ny) and v_x, v_y (ny, nx) on a grid inside the pore (for the jet figure)."""
+    inset = 1e-9 * max(half_width, length)  # keep the corner points inside the mesh
+    x = np.linspace(-half_width + inset, half_width - inset, points[0])
+    y = np.linspace(inset, length - inset, points[1])
+    X, Y = np.meshgrid(x, y)
+    values = sample(mesh, velocity, np.column_stack([X.ravel(), Y.ravel()]))
+    return x, y, values[:, 0].reshape(X.shape), values[:, 1].reshape(X.shape)
+
+
+def jet_strength(grid: dict) -> tuple[float, float]:
+    """(max over the grid's heights y of v_y(0, y) / <v_y>(y), the height of that maximum),
+    the mean by Simpson's rule across the pore: 1.5 for Poiseuille flow, larger for a
+    jet (the grid's middle column is x = 0: an odd nx)."""
+    x, v_y = grid["x"], grid["v_y"]
+    mean = simpson(v_y, x=x, axis=1) / (x[-1] - x[0])
+    rows = np.flatnonzero(np.abs(mean) > 1e-12 * np.abs(mean).max())  # not the closed end
+    ratio = v_y[rows, len(x) // 2] / mean[rows]
+    return float(ratio.max()), float(grid["y"][rows[np.argmax(ratio)]])
+
+
 def solve_pore_fem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
-                   comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
+                   comm: MPI.Comm = MPI.COMM_WORLD, mesh=None, start: tuple | None = None) -> dict:
     """Steady pore by the FEM, measured in the window, next to the reduced model.
 
     Returns ``k_multiplier``, ``k_stress`` (FEM), ``k0``, ``reduced_k_multiplier``
     (= ``reduced.permeability``), ``reduced_k_stress``, ``profile_x``,
     ``profile`` (v_y/<v_y> at mid-window), ``reduced_profile_x`` (= the collocation
-    nodes x >= 0) and ``reduced_profile`` (v_y/<v_y> there), ``dofs``,
+    nodes x >= 0) and ``reduced_profile`` (v_y/<v_y> there), ``grid`` (the velocity
+    on a grid, :func:`velocity_grid`), ``jet_strength`` and ``jet_height``
+    (:func:`jet_strength`), ``dofs``,
     ``newton_iterations``, and the FEM Functions ``velocity``, ``pressure``, ``stress``
     (for the caller's outputs)."""
-    problem, reduced = pore_problem(params, reduced, comm)
+    problem, reduced = pore_problem(params, reduced, comm, mesh, start)
     result = solve_fem(problem)
     mesh = problem.mesh
     y1, y2 = params.measuring_window
@@ -264,6 +310,10 @@ def solve_pore_fem(params: PoreFEMParameters, reduced: PoreSolution | None = Non
                                           result.stresses[0], (y1, y2))
     profile_x, profile = velocity_profile(mesh, result.velocity, params.half_width,
                                           (y1 + y2) / 2, params.profile_points)
+    grid = dict(zip(("x", "y", "v_x", "v_y"),
+                    velocity_grid(mesh, result.velocity, params.half_width, params.length,
+                                  params.grid_points)))
+    jet, jet_height = jet_strength(grid)
     return {
         **permeabilities,
         "k0": darcy_permeability(params.half_width, params.viscosity, params.slip),
@@ -271,7 +321,35 @@ def solve_pore_fem(params: PoreFEMParameters, reduced: PoreSolution | None = Non
         "reduced_k_stress": reduced_stress_permeability(reduced),
         "profile_x": profile_x, "profile": profile,
         "reduced_profile_x": reduced.x, "reduced_profile": reduced.velocity_profile,
+        "grid": grid, "jet_strength": jet, "jet_height": jet_height,
         "dofs": result.dofs,
         "newton_iterations": int(result.diagnostics["newton_iterations"].sum()),
         "velocity": result.velocity, "pressure": result.pressure, "stress": result.stresses[0],
     }
+
+
+def continue_pore_fem(params: PoreFEMParameters, branch: list[PoreSolution],
+                      comm: MPI.Comm = MPI.COMM_WORLD) -> tuple[list[dict], str | None]:
+    """The FEM's own continuation in g tau on one mesh: the pore at each converged
+    reduced solution of ``branch`` (increasing g tau at the growth rate of ``params``;
+    :func:`viscogrow.reduced.pore.continue_in_gtau`), Newton started from the FEM state
+    at the previous g tau instead of the reduced fields.
+
+    The reduced fields are the exact developed state but, near the end of the steady
+    branch, a poor start: their polynomial A(x) cannot follow the midline strand
+    A ~ x^p, p -> 0 (:mod:`viscogrow.reduced.pore`), while the previous FEM state is
+    within one step of the discrete solution. The inflow stays the reduced one.
+
+    Returns the results (:func:`solve_pore_fem`) up to the first failure, and that
+    failure's message (None if every g tau converged)."""
+    mesh = pore_mesh(params, comm)
+    results, start = [], None
+    for solution in branch:
+        step = replace(params, relaxation_time=solution.parameters.relaxation_time)
+        try:
+            result = solve_pore_fem(step, solution, comm, mesh, start)
+        except FEMDivergence as error:
+            return results, f"g tau = {solution.parameters.gtau:g}: {error}"
+        results.append(result)
+        start = (result["velocity"], result["stress"])
+    return results, None

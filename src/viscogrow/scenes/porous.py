@@ -42,13 +42,18 @@ class PoreMeshSection(_Base):
     """``porous.fem:`` the 2-D pore |x| < L, 0 < y < length (:mod:`viscogrow.fem.pore`):
     drive through_flow (the reduced model's developed inflow at y = 0) or dead_end
     (v = 0 there, filled by growth alone); outlet developed or traction_free; element
-    sizes inside and at the walls; the permeability is measured in the middle half."""
+    sizes inside and at the walls; the permeability is measured in the middle half.
+    start: Newton's start, ``reduced`` (the reduced fields at the run's g tau) or
+    ``continuation`` (the FEM's own continuation from g tau = 0 in steps of
+    ``porous.continuation_step``, each started from the previous FEM state: reaches
+    further towards the end of the steady branch, see the README)."""
 
     length: PositiveNumber = 4.0
     drive: str = "through_flow"
     outlet: str = "developed"
     mesh_size: PositiveNumber = 0.25
     wall_mesh_size: Optional[PositiveNumber] = None
+    start: str = "reduced"
     xdmf: bool = True
 
 
@@ -86,9 +91,9 @@ def check(config) -> tuple[str, str] | None:
     if math.isinf(material.modes[0].viscosity):
         return "material.tau", "a pore needs a finite viscosity eta = mu tau (tau < .inf)"
     if (config.model or DEFAULT_MODEL) == "fem":
-        from ..fem.pore import DRIVES, OUTLETS
+        from ..fem.pore import DRIVES, OUTLETS, STARTS
 
-        for key, allowed in (("drive", DRIVES), ("outlet", OUTLETS)):
+        for key, allowed in (("drive", DRIVES), ("outlet", OUTLETS), ("start", STARTS)):
             if getattr(section.fem, key) not in allowed:
                 return f"porous.fem.{key}", (f"expected one of {', '.join(allowed)}, "
                                              f"got {getattr(section.fem, key)!r}")
@@ -151,8 +156,9 @@ def _run_viscous(config, context: RunContext) -> RunResult:
 
 
 def _reduced_branch(config):
-    """The reduced model continued in g tau from 0 to the run's g tau: (solution at the
-    run's g tau, groups with the branch and the first-order curves). A branch that ends
+    """The reduced model continued in g tau from 0 to the run's g tau in steps of
+    ``continuation_step``: (the converged solutions, the last at the run's g tau;
+    summary; groups with the branch and the first-order curves). A branch that ends
     first raises SceneFailure keeping the branch (the message says where and why)."""
     from ..outputs import SceneFailure
     from ..reduced.pore import PoreParameters, continue_in_gtau
@@ -181,33 +187,47 @@ def _reduced_branch(config):
         summary["end_of_branch"] = float(groups["branch"]["weissenberg"][-1]) if converged else 0.0
         raise SceneFailure(f"g tau = {target:g}: {branch[-1].message}",
                            RunResult(summary=summary, groups=groups))
-    return branch[-1], summary, groups
+    return converged, summary, groups
 
 
 def _run_fem(config, context: RunContext) -> RunResult:
-    """The 2-D pore by the FEM, started and fed by the reduced model's developed state."""
+    """The 2-D pore by the FEM, fed by the reduced model's developed state and started
+    from it or from the FEM's own continuation in g tau (``porous.fem.start``)."""
     from mpi4py import MPI
 
     from ..fem import FEMDivergence
     from ..fem.fields import FieldWriter
-    from ..fem.pore import PoreFEMParameters, solve_pore_fem
+    from ..fem.pore import PoreFEMParameters, continue_pore_fem, solve_pore_fem
     from ..outputs import SceneFailure
 
     section, mesh_section = config.porous, config.porous.fem
     mode = config.material.to_material().modes[0]
-    reduced, summary, groups = _reduced_branch(config)
+    branch, summary, groups = _reduced_branch(config)
     parameters = PoreFEMParameters(
         half_width=section.half_width, length=mesh_section.length, viscosity=mode.viscosity,
         relaxation_time=mode.relaxation_time, slip=section.slip,
         growth_rate=config.growth.expression.value(), mean_inflow=section.mean_inflow,
         drive=mesh_section.drive, outlet=mesh_section.outlet, mesh_size=mesh_section.mesh_size,
         wall_mesh_size=mesh_section.wall_mesh_size, reduced_points=section.points)
-    try:
-        result = solve_pore_fem(parameters, reduced, context.comm or MPI.COMM_WORLD)
-    except FEMDivergence as error:  # stiff stress transport at high g tau
-        raise SceneFailure(f"g tau = {summary['weissenberg']:g}: {error}",
-                           RunResult(summary=summary, groups=groups)) from None
+    comm = context.comm or MPI.COMM_WORLD
     k0 = summary["k0"]
+    if mesh_section.start == "continuation":
+        results, failure = continue_pore_fem(parameters, branch, comm)
+        reached = [solution.parameters.gtau for solution in branch[:len(results)]]
+        groups["fem_branch"] = {"weissenberg": np.array(reached),
+                                "k_ratio": np.array([r["k_multiplier"] / k0 for r in results]),
+                                "k_ratio_stress": np.array([r["k_stress"] / k0 for r in results])}
+        if failure is not None:
+            # the last g tau the FEM reached: where the start, not the model, gave out
+            summary["end_of_fem_branch"] = reached[-1] if reached else math.nan
+            raise SceneFailure(failure, RunResult(summary=summary, groups=groups))
+        result = results[-1]
+    else:
+        try:
+            result = solve_pore_fem(parameters, branch[-1], comm)
+        except FEMDivergence as error:  # stiff stress transport at high g tau
+            raise SceneFailure(f"g tau = {summary['weissenberg']:g}: {error}",
+                               RunResult(summary=summary, groups=groups)) from None
     summary.update({name: float(result[name]) for name in
                     ("k_multiplier", "k_stress", "reduced_k_multiplier", "reduced_k_stress")})
     summary.update({"permeability": summary["k_multiplier"], "k_ratio": summary["k_multiplier"] / k0,
@@ -215,23 +235,26 @@ def _run_fem(config, context: RunContext) -> RunResult:
                     "k_multiplier_vs_reduced": abs(summary["k_multiplier"] /
                                                    summary["reduced_k_multiplier"] - 1),
                     "k_stress_vs_reduced": abs(summary["k_stress"] / summary["reduced_k_stress"] - 1),
+                    "jet_strength": result["jet_strength"], "jet_height": result["jet_height"],
                     "dofs": result["dofs"], "newton_iterations": result["newton_iterations"]})
     groups["profiles"] = {"x": result["profile_x"], "v_y_over_mean": result["profile"],
                           "reduced_x": result["reduced_profile_x"],
                           "reduced_v_y_over_mean": result["reduced_profile"]}
+    groups["velocity_grid"] = result["grid"]
     if mesh_section.xdmf:
         writer = FieldWriter(str(context.folder / f"{context.name}_fields.xdmf"),
                              result["velocity"].function_space.mesh, 1)
         writer.write(0.0, result["velocity"], result["pressure"], result["stress"])
         writer.close()
     return RunResult(summary=summary, groups=groups,
-                     attrs={"drive": mesh_section.drive, "outlet": mesh_section.outlet})
+                     attrs={"drive": mesh_section.drive, "outlet": mesh_section.outlet,
+                            "start": mesh_section.start})
 
 
 def _run_reduced(config, context: RunContext) -> RunResult:
     section = config.porous
-    solution, summary, groups = _reduced_branch(config)
-    target = summary["weissenberg"]
+    branch, summary, groups = _reduced_branch(config)
+    solution, target = branch[-1], summary["weissenberg"]
     x = np.concatenate([-solution.x[::-1], solution.x[1:]])  # the whole pore, by symmetry
 
     def whole(values, odd=False):
@@ -262,6 +285,9 @@ def figures(study, runs, folder) -> None:
         if "k_ratio_stress" in result.summary:  # the FEM: both definitions
             ratio.plot(result.summary["weissenberg"], result.summary["k_ratio"], "C3s")
             ratio.plot(result.summary["weissenberg"], result.summary["k_ratio_stress"], "C2^")
+        if "fem_branch" in result.groups:  # the FEM's own continuation
+            fem_branch = result.groups["fem_branch"]
+            ratio.plot(fem_branch["weissenberg"], fem_branch["k_ratio"], "C3.", ms=3)
         if "branch" in result.groups:
             branch = result.groups["branch"]
             ratio.plot(branch["weissenberg"], branch["k_ratio"], "C0-", lw=1)
@@ -285,6 +311,29 @@ def figures(study, runs, folder) -> None:
     finish_legend(profiles)
     finish_legend(ratio)
     save_figure(fig, folder / "permeability.png")
+    fields = [(result.summary["weissenberg"], result.groups["velocity_grid"])
+              for _, result in runs if "velocity_grid" in result.groups]
+    if fields:
+        jet_figure(fields, folder / "jet.png")
+
+
+def jet_figure(fields: list[tuple[float, dict]], path) -> None:
+    """The paper's fig:jet style: colour |v|, arrows its direction, one panel per g tau,
+    the highest first (the paper: g tau = 0.5 left, 5e-4 right)."""
+    fields = sorted(fields, key=lambda item: -item[0])
+    fig, axes = new_figure(len(fields), width=2.6, height=4.2)
+    for ax, (gtau, grid) in zip(axes, fields):
+        speed = np.hypot(grid["v_x"], grid["v_y"])
+        image = ax.pcolormesh(grid["x"], grid["y"], speed, shading="gouraud", cmap="viridis")
+        every = (slice(None, None, 3), slice(None, None, 3))
+        ax.quiver(grid["x"][every[1]], grid["y"][every[0]],
+                  (grid["v_x"] / np.maximum(speed, 1e-300))[every],
+                  (grid["v_y"] / np.maximum(speed, 1e-300))[every],
+                  color="w", scale=25, width=0.006)
+        ax.set(title=f"gτ = {gtau:g}", xlabel="x", aspect="equal")
+        fig.colorbar(image, ax=ax, shrink=0.8, label="|v|")
+    axes[0].set_ylabel("y")
+    save_figure(fig, path)
 
 
 def headline(config, result: RunResult) -> tuple[str, float, float | None]:
