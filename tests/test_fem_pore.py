@@ -9,6 +9,7 @@ discretisation, which the three-mesh sequence h = L/2, L/4, L/8 measures.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import dolfinx.mesh
 import numpy as np
@@ -18,8 +19,10 @@ from dolfinx import fem
 from mpi4py import MPI
 
 from viscogrow import compat
-from viscogrow.fem.pore import PoreFEMParameters, solve_pore_fem
+from viscogrow.fem import FEMDivergence
+from viscogrow.fem.pore import PoreFEMParameters, continue_pore_fem, solve_pore_fem
 from viscogrow.geometry.grains import grain_forces, grains_mesh, porosity, random_grains
+from viscogrow.reduced.pore import continue_in_gtau
 from viscogrow.reference import darcy_permeability
 
 DEFINITIONS = ("k_multiplier", "k_stress")
@@ -148,3 +151,30 @@ def test_grain_forces_buoyancy(grain_cell):
         drag, lift = forces[f"grain_{k}"]
         area = polygon_area(mesh, facet_tags, names[f"grain_{k}"], (x, y), r)
         assert abs(drag + area) < 1e-12 and abs(lift) < 1e-12
+
+
+def test_continuation_reaches_the_jet_where_the_reduced_start_fails():
+    """The dead-end cavity (l = 8L, traction-free open end, h = L/4, no-slip) near the end
+    of the steady branch (g tau = 0.5184): Newton from the reduced fields fails at
+    g tau = 0.5 (their polynomial A(x) cannot follow the midline strand A ~ x^p,
+    p = 0.14), the FEM's own continuation converges there (``continue_pore_fem``).
+
+    The continuation steps by 0.05 (from the viscous state, 0.1 fails). Where both
+    starts converge they find the same discrete solution (g tau = 0.1: k to 1e-8, the
+    Newton tolerance). At g tau = 0.5 the flow leaves the cavity in a jet:
+    v_y(0, y)/<v_y> rises from the developed 1.47 to 3.9 at the open end (growing Stokes,
+    g tau = 0: 1.54 at most, the open end's own disturbance of 1.5); bounds 3 and 1.6."""
+    params = PoreFEMParameters(drive="dead_end", outlet="traction_free", length=8.0,
+                               mean_inflow=0.0, mesh_size=0.25)
+    branch = continue_in_gtau(params.reduced, np.linspace(0.0, 0.5, 11))
+    assert all(solution.converged for solution in branch)
+    with pytest.raises(FEMDivergence):
+        solve_pore_fem(replace(params, relaxation_time=0.5), branch[-1])
+    results, failure = continue_pore_fem(params, branch)
+    assert failure is None and len(results) == len(branch)
+    cold = solve_pore_fem(replace(params, relaxation_time=0.1), branch[2])
+    for definition in DEFINITIONS:
+        assert abs(results[2][definition] / cold[definition] - 1) < 1e-8, definition
+    assert results[0]["jet_strength"] < 1.6
+    assert results[-1]["jet_strength"] > 3.0
+    assert results[-1]["jet_height"] > 6.0  # at the open end, not in the developed middle

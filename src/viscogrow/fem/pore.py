@@ -333,23 +333,29 @@ def continue_pore_fem(params: PoreFEMParameters, branch: list[PoreSolution],
     """The FEM's own continuation in g tau on one mesh: the pore at each converged
     reduced solution of ``branch`` (increasing g tau at the growth rate of ``params``;
     :func:`viscogrow.reduced.pore.continue_in_gtau`), Newton started from the FEM state
-    at the previous g tau instead of the reduced fields.
+    at the previous g tau and, if that fails, from the reduced fields.
 
     The reduced fields are the exact developed state but, near the end of the steady
     branch, a poor start: their polynomial A(x) cannot follow the midline strand
     A ~ x^p, p -> 0 (:mod:`viscogrow.reduced.pore`), while the previous FEM state is
-    within one step of the discrete solution. The inflow stays the reduced one.
+    within one step of the discrete solution there. (Early on, from the viscous
+    state at g tau = 0, a large step is better started from the reduced fields.)
+    The inflow stays the reduced one.
 
-    Returns the results (:func:`solve_pore_fem`) up to the first failure, and that
-    failure's message (None if every g tau converged)."""
+    Returns the results (:func:`solve_pore_fem`) up to the first g tau where both
+    starts fail, and that failure's message (None if every g tau converged)."""
     mesh = pore_mesh(params, comm)
     results, start = [], None
     for solution in branch:
         step = replace(params, relaxation_time=solution.parameters.relaxation_time)
-        try:
-            result = solve_pore_fem(step, solution, comm, mesh, start)
-        except FEMDivergence as error:
-            return results, f"g tau = {solution.parameters.gtau:g}: {error}"
+        for attempt in ((start, None) if start is not None else (None,)):
+            try:
+                result = solve_pore_fem(step, solution, comm, mesh, attempt)
+                break
+            except FEMDivergence as error:
+                failure = f"g tau = {solution.parameters.gtau:g}: {error}"
+        else:
+            return results, failure
         results.append(result)
         start = (result["velocity"], result["stress"])
     return results, None
