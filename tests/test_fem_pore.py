@@ -155,9 +155,9 @@ def test_grain_forces_buoyancy(grain_cell):
 
 def test_continuation_reaches_the_jet_where_the_reduced_start_fails():
     """The dead-end cavity (l = 8L, traction-free open end, h = L/4, no-slip) near the end
-    of the steady branch (g tau = 0.5184): Newton from the reduced fields fails at
-    g tau = 0.5 (their polynomial A(x) cannot follow the midline strand A ~ x^p,
-    p = 0.14), the FEM's own continuation converges there (``continue_pore_fem``).
+    of the steady branch (g tau = 0.5184): Newton from the reduced fields (the developed
+    state, not the flow at the closed and the open end) fails at g tau = 0.5, the FEM's
+    own continuation converges there (``continue_pore_fem``).
 
     The continuation steps by 0.05 (from the viscous state, 0.1 fails). Where both
     starts converge they find the same discrete solution (g tau = 0.1: k to 1e-8, the

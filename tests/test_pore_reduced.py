@@ -5,10 +5,11 @@ import math
 import numpy as np
 import pytest
 import sympy as sp
+from scipy.interpolate import BarycentricInterpolator
 
 from viscogrow.reduced import pore_derivation as derivation
 from viscogrow.reduced.pore import (PoreParameters, ansatz_residuals, continue_in_gtau,
-                                    first_order_coefficient, solve_pore)
+                                    first_order_coefficient, midline_strand, solve_pore)
 from viscogrow.reference import darcy_first_order_ratio, darcy_permeability, navier_slip_channel_flow
 
 
@@ -279,3 +280,42 @@ def test_si_printed_system_gives_2_5_but_violates_the_2d_model(monkeypatch):
                                          relaxation_time=0.3 / 0.8, growth_rate=0.8, points=40))
     assert solution.converged
     assert model_residual_2d(solution, 0.0)[0] > 0.05
+
+
+@pytest.mark.parametrize("slip", [math.inf, 1.0], ids=["no_slip", "navier_slip"])
+def test_midline_strand_is_the_collocation_a_where_that_converges(slip):
+    """g tau = 0.3: the strand integrated from the wall and the spectrally converged
+    collocation A (96 points) agree at the nodes: measured 1.5e-10 (relative to max|A|);
+    bound 1e-8."""
+    branch = continue_in_gtau(PoreParameters(points=96, slip=slip, relaxation_time=0.1),
+                              [0.0, 0.1, 0.2, 0.3])
+    solution = branch[-1]
+    strand = midline_strand(solution)(solution.x)
+    assert np.abs(strand - solution.A).max() < 1e-8 * np.abs(solution.A).max()
+
+
+def test_midline_strand_solves_its_row_near_the_end_of_the_branch():
+    """No-slip, g tau = 0.5 (midline stretching 0.967, p = 0.14): the polynomial A is
+    29 % off, the strand solves tau (F A' - 2 g H A) + A - 2 eta g H = 0 (A' by central
+    differences, step 1e-6: measured residual 3e-10 of A(0) on 0.01 <= x <= 0.99,
+    bound 1e-6), takes the regular values at both ends (measured to 1e-16; bounds
+    1e-12, 1e-10), and A - A(0) ~ x^p at the midline (log-slope between x = 1e-9 and
+    1e-7: p to 7e-12, the asymptote used there; bound 1e-6)."""
+    branch = continue_in_gtau(PoreParameters(points=48, relaxation_time=0.1),
+                              np.round(np.arange(0.0, 0.51, 0.02), 4).tolist())
+    solution = branch[-1]
+    assert solution.converged and solution.parameters.gtau == 0.5
+    A = midline_strand(solution)
+    F = BarycentricInterpolator(solution.x, solution.F)
+    H = BarycentricInterpolator(solution.x, solution.H)
+    g, tau, eta = 1.0, 0.5, 1.0
+    x = np.linspace(0.01, 0.99, 99)
+    slope = (A(x + 1e-6) - A(x - 1e-6)) / 2e-6
+    row = tau * (F(x) * slope - 2 * g * H(x) * A(x)) + A(x) - 2 * eta * g * H(x)
+    A0 = 2 * eta * g * H(0.0) / (1 - 2 * g * tau * H(0.0))
+    assert np.abs(row).max() < 1e-6 * abs(A0)
+    assert abs(A(np.array([0.0]))[0] / A0 - 1) < 1e-12
+    assert abs(A(np.array([1.0]))[0] / (2 * eta * g * H(1.0) / (1 - 2 * g * tau * H(1.0))) - 1) < 1e-10
+    p = (1 - 2 * g * tau * H(0.0)) / (g * tau * (H(0.0) - 0.5))
+    small = A(np.array([1e-9, 1e-7])) - A0
+    assert abs(math.log(small[1] / small[0]) / math.log(100) - p) < 1e-6

@@ -82,7 +82,7 @@ from viscogrow.fem.stepping import FEMDivergence, solve_fem
 from viscogrow.geometry import channel_mesh
 from viscogrow.material import Material, MaxwellMode
 from viscogrow.reference import darcy_permeability
-from viscogrow.reduced.pore import PoreParameters, PoreSolution, solve_pore
+from viscogrow.reduced.pore import PoreParameters, PoreSolution, midline_strand, solve_pore
 
 DRIVES = ("through_flow", "dead_end")
 OUTLETS = ("developed", "traction_free")
@@ -151,13 +151,15 @@ def reduced_stress_permeability(solution: PoreSolution) -> float:
 
 def _profile_functions(mesh, reduced: PoreSolution, degree: int = 4) -> dict[str, fem.Function]:
     """The reduced fields F, H, B, C, D, A(x) as P4 functions of x on the mesh, from the
-    barycentric interpolant on the collocation nodes, continued by parity to x < 0."""
+    barycentric interpolant on the collocation nodes (A: from
+    :func:`viscogrow.reduced.pore.midline_strand`), continued by parity to x < 0."""
     space = compat.function_space(mesh, compat.element(mesh, "Lagrange", degree))
     functions = {}
     for name, parity in PROFILE_FIELDS.items():
-        interpolant = BarycentricInterpolator(reduced.x, getattr(reduced, name))
+        profile = (midline_strand(reduced) if name == "A"
+                   else BarycentricInterpolator(reduced.x, getattr(reduced, name)))
         function = fem.Function(space)
-        function.interpolate(lambda X, f=interpolant, s=parity:
+        function.interpolate(lambda X, f=profile, s=parity:
                              np.where(X[0] >= 0, 1.0, float(s)) * f(np.abs(X[0])))
         functions[name] = function
     return functions
@@ -335,12 +337,12 @@ def continue_pore_fem(params: PoreFEMParameters, branch: list[PoreSolution],
     :func:`viscogrow.reduced.pore.continue_in_gtau`), Newton started from the FEM state
     at the previous g tau and, if that fails, from the reduced fields.
 
-    The reduced fields are the exact developed state but, near the end of the steady
-    branch, a poor start: their polynomial A(x) cannot follow the midline strand
-    A ~ x^p, p -> 0 (:mod:`viscogrow.reduced.pore`), while the previous FEM state is
-    within one step of the discrete solution there. (Early on, from the viscous
-    state at g tau = 0, a large step is better started from the reduced fields.)
-    The inflow stays the reduced one.
+    The reduced fields are the developed state, not the flow near a closed end or a
+    free outlet: a poor start for the dead-end cavity (which from the reduced start
+    converges only up to g tau = 0.15 at h = L/4), where the previous FEM state is
+    within one step of the discrete solution. (Early on, from the viscous state at
+    g tau = 0, a large step is better started from the reduced fields.) The inflow
+    stays the reduced one.
 
     Returns the results (:func:`solve_pore_fem`) up to the first g tau where both
     starts fail, and that failure's message (None if every g tau converged)."""

@@ -67,6 +67,8 @@ from dataclasses import dataclass, field, replace
 from typing import Optional, Sequence
 
 import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.interpolate import BarycentricInterpolator
 
 from ..material import MaxwellMode
 from ..reference import darcy_permeability
@@ -177,6 +179,66 @@ class PoreSolution:
         u = self.parameters.growth_rate * y + self.parameters.mean_inflow
         return {"v_x": self.F, "v_y": u * (self.H + 0.5), "S_xx": self.C, "S_xy": u * self.B,
                 "S_yy": self.A + u**2 * self.D}
+
+
+STRAND_INNER = 1e-12   # x/L below which A follows its midline asymptote
+STRAND_WALL = 1e-6     # 1 - x/L where the integration starts at the wall's regular value
+
+
+def midline_strand(solution: PoreSolution):
+    """A(x), the u^0 part of S_yy, by its own row integrated from the wall to the midline:
+    a callable of x (|x| <= L), accurate where the collocation's polynomial A is not.
+
+    A enters neither momentum equation, so F, H (and k) are exact while the polynomial
+    A(x) misses the strand A = A_reg + K x^p of the stagnation line, and near the end of
+    the branch (p -> 0) oscillates across the whole pore. The row
+    tau (F A' - 2 g H A) + A - 2 eta g H = 0 is linear in A with F < 0 inside (material
+    moves to the midline) and F = 0 at both ends, each a singular point with one
+    bounded solution:
+
+        A(L) = 2 eta g H(L) / (1 - 2 g tau H(L)),   A(0) = 2 eta g H(0) / (1 - 2 g tau H(0)).
+
+    Starting from A(L) at x = L (1 - STRAND_WALL), every other solution decays away
+    from the wall (like |x - L|^q, q < 0), so the integration in s = ln(x/L) towards
+    the midline (Radau, F and H from the spectral interpolant) is stable; below
+    x = STRAND_INNER L the midline asymptote A(0) + (A(x_i) - A(0)) (x/x_i)^p, with
+    p = (1 - 2 g tau H(0)) / (g tau (H(0) - 1/2)), is used."""
+    p = solution.parameters
+    g, tau, eta, L = p.growth_rate, p.relaxation_time, p.viscosity, p.half_width
+    F = BarycentricInterpolator(solution.x, solution.F)
+    H = BarycentricInterpolator(solution.x, solution.H)
+    if g == 0 or tau == 0:  # algebraic: A = 2 eta g H (tau = 0), A = 0 (g = 0: F = 0)
+        return lambda x: 2 * eta * g * H(np.abs(x))
+    if not solution.midline_stretching < 1:
+        raise ValueError(f"no bounded strand: the midline stretching is "
+                         f"{solution.midline_stretching:.4g} >= 1")
+    H0, HL = float(H(0.0)), float(H(L))
+    A_mid = 2 * eta * g * H0 / (1 - 2 * g * tau * H0)
+    A_wall = 2 * eta * g * HL / (1 - 2 * g * tau * HL)
+    exponent = (1 - 2 * g * tau * H0) / (g * tau * (H0 - 0.5))
+
+    def slope(s, A):  # dA/ds = x dA/dx
+        x = L * math.exp(s)
+        return x * ((2 * g * tau * H(x) - 1) * A + 2 * eta * g * H(x)) / (tau * F(x))
+
+    s_wall, s_inner = math.log1p(-STRAND_WALL), math.log(STRAND_INNER)
+    scale = max(abs(A_mid), abs(A_wall))
+    ode = solve_ivp(slope, (s_wall, s_inner), [A_wall], method="Radau", rtol=1e-10,
+                    atol=1e-12 * scale, dense_output=True)
+    if not ode.success:
+        raise RuntimeError(f"the strand integration failed: {ode.message}")
+    A_inner = float(ode.sol(s_inner)[0])
+
+    def strand(x):
+        ratio = np.abs(np.asarray(x, dtype=float)) / L
+        inner = ratio < STRAND_INNER
+        values = np.empty_like(ratio)
+        if not inner.all():
+            values[~inner] = ode.sol(np.log(np.minimum(ratio[~inner], 1 - STRAND_WALL)))[0]
+        values[inner] = A_mid + (A_inner - A_mid) * (ratio[inner] / STRAND_INNER) ** exponent
+        return values
+
+    return strand
 
 
 # ---------------------------------------------------------------- collocation

@@ -252,6 +252,10 @@ def _run_fem(config, context: RunContext) -> RunResult:
 
 
 def _run_reduced(config, context: RunContext) -> RunResult:
+    """The reduced branch to the run's g tau; profiles across the whole pore (A from its
+    own row, :func:`viscogrow.reduced.pore.midline_strand`)."""
+    from ..reduced.pore import midline_strand
+
     section = config.porous
     branch, summary, groups = _reduced_branch(config)
     solution, target = branch[-1], summary["weissenberg"]
@@ -262,7 +266,8 @@ def _run_reduced(config, context: RunContext) -> RunResult:
 
     groups["profiles"] = {"x": x, "v_x": whole(solution.F, odd=True),
                           "v_y_over_mean": whole(solution.velocity_profile),
-                          "A": whole(solution.A), "B": whole(solution.B, odd=True),
+                          "A": whole(midline_strand(solution)(solution.x)),
+                          "B": whole(solution.B, odd=True),
                           "C": whole(solution.C), "D": whole(solution.D)}
     summary.update({"permeability": solution.permeability,
                "k_ratio": solution.permeability_ratio,
