@@ -300,7 +300,7 @@ def test_midline_strand_solves_its_row_near_the_end_of_the_branch():
     differences, step 1e-6: measured residual 3e-10 of A(0) on 0.01 <= x <= 0.99,
     bound 1e-6), takes the regular values at both ends (measured to 1e-16; bounds
     1e-12, 1e-10), and A - A(0) ~ x^p at the midline (log-slope between x = 1e-9 and
-    1e-7: p to 7e-12, the asymptote used there; bound 1e-6)."""
+    1e-7, both integrated: p to 7e-12; bound 1e-6)."""
     branch = continue_in_gtau(PoreParameters(points=48, relaxation_time=0.1),
                               np.round(np.arange(0.0, 0.51, 0.02), 4).tolist())
     solution = branch[-1]
