@@ -12,6 +12,7 @@ Bad input (config, options, output folder) prints one line and exits with 2.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from importlib import resources
 from pathlib import Path
@@ -123,6 +124,8 @@ def _converge(args) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    # `viscogrow list | head`: a closed pipe ends the program quietly, as in other Unix tools
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)
     args = _parser().parse_args(argv)
     try:
         if args.command == "list":

@@ -4,8 +4,14 @@
                                   {"wall_left": BoundaryCondition("frictionless"), ...},
                                   end_time=2.0, dt=0.01))
 """
+import logging
+
 from viscogrow.fem.problem import BoundaryCondition, FEMProblem, FEMResult
 from viscogrow.fem.stepping import FEMDivergence, has_checkpoint, solve_fem
+
+# importing DOLFINx installs a root log handler, which prints the JIT's build steps at INFO
+for _handler in logging.getLogger().handlers:
+    _handler.setLevel(logging.WARNING)
 
 __all__ = ["BoundaryCondition", "FEMDivergence", "FEMProblem", "FEMResult", "has_checkpoint",
            "solve_fem"]

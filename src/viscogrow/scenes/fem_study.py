@@ -158,16 +158,12 @@ def _boundary_condition(section: BoundarySection):
 
 def build_problem(config, section: FEMSection, context: RunContext):
     """The mesh (Gmsh, on the run's communicator) and the FEMProblem of a config."""
-    import logging
-
     from mpi4py import MPI
 
     from ..fem import FEMProblem
     from ..geometry import channel_mesh, read_msh
 
     comm = context.comm or MPI.COMM_WORLD
-    for handler in logging.getLogger().handlers:  # DOLFINx's; the JIT's distutils logs at INFO
-        handler.setLevel(logging.WARNING)
     mesh_section = section.mesh
     if mesh_section.file is not None:
         mesh, facet_tags, names = read_msh(mesh_section.file, comm)
