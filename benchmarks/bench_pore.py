@@ -3,12 +3,16 @@
 permeability definitions, each with its error against the converged value (the
 reduced model on 96 points, spectrally converged) and its wall time. One table.
 
-    PYTHONPATH=src python3 benchmarks/bench_pore.py
+    /usr/bin/python3 benchmarks/bench_pore.py
 """
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import replace
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from viscogrow.fem.pore import PoreFEMParameters, reduced_stress_permeability, solve_pore_fem
 from viscogrow.reduced.pore import solve_pore

@@ -12,15 +12,18 @@ meshes (the refinement check), with the errors of k against the reduced model an
 the jet strength (:func:`viscogrow.fem.pore.jet_strength`) there, and the wall time
 of the whole sweep up to the first failure.
 
-    PYTHONPATH=src python3 benchmarks/bench_pore_limit.py [--quick]   # --quick: h = L/4 only
+    /usr/bin/python3 benchmarks/bench_pore_limit.py [--quick]   # --quick: h = L/4 only
 """
 from __future__ import annotations
 
 import sys
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from viscogrow.fem import FEMDivergence
 from viscogrow.fem.pore import PoreFEMParameters, continue_pore_fem, solve_pore_fem

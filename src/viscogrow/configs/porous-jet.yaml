@@ -1,4 +1,4 @@
-# The paper's fig:jet: a dead-end cavity (no-slip) filled by growth, at g*tau = 5e-4 and 0.5
+# The paper's fig:jet: a dead-end cavity (no-slip) filled by growth; g*tau = 5e-4 ... 0.5
 # (0.5 is reached by the FEM's own continuation in g*tau; the steady branch ends at 0.518)
 scene: porous
 model: fem
@@ -12,4 +12,4 @@ porous:
   fem: {length: 8.0, drive: dead_end, outlet: traction_free, mesh_size: 0.25, start: continuation}
 output: {dir: results/porous-jet}
 sweep:
-  material.tau: [0.0005, 0.5]
+  material.tau: [0.0005, 0.1, 0.3, 0.5]

@@ -57,11 +57,22 @@ its Gauss-Legendre mean across the pore.
 What it shows (no-slip, l = 4L, h = L/8, developed outlet): k/k0 = 1.32588 (g tau
 = 0.1), 2.14964 (0.3), 2.6636 (0.4), the reduced values to 4e-5; from 0.45 on, as
 the midline stretching 2 g tau H(0) nears 1, the multiplier's k falls below the
-reduced one (0.05 % at 0.45, 1.8 % at 0.49) while k_stress stays within 0.4 %: the
-singular strand A ~ x^p of the stagnation line is not resolved, and its numerical
-y-variation leaks into p. Newton fails at 0.5 (the reduced A, the inflow and the
-start, oscillates there). The profiles carry no jet: v_y/<v_y> at the midline is
-1.4984, 1.4875, 1.4682 at g tau = 0.1, 0.3, 0.49, the reduced values to 3e-4.
+reduced one (relative 2.7e-4 at 0.45, 5.0e-3 at 0.49, 3.1e-2 at 0.51; k_stress
+9e-4, 2.6e-3, 8e-3): the strand A ~ x^p (p -> 0) of the stagnation line is not
+resolved, and its numerical y-variation leaks into p. The reduced model's own
+polynomial A oscillates there, so the inflow and the start take A from its row
+(:func:`viscogrow.reduced.pore.midline_strand`); with it Newton converges up to
+g tau = 0.51 on L/4 and L/8, next to the branch's end at 0.5184, which is the
+model's (benchmarks/bench_pore_limit.py). The developed profiles carry no jet:
+v_y/<v_y> at the midline is 1.4984, 1.4875, 1.4686 at g tau = 0.1, 0.3, 0.49, the
+reduced values to 3e-4.
+
+The jet is an end effect: in the dead-end cavity (l = 8L, traction-free open end)
+the midline speed rises towards the open end, where the midline strand's axial
+tension must vanish, to v_y(0, y)/<v_y> = 3.9 at g tau = 0.5 (1.54 for growing
+Stokes), the "fast lane" of the SI's fig:jet (:func:`jet_strength`). From the
+reduced fields Newton converges there only up to g tau = 0.15 (they are the
+developed state, not the flow at the ends); :func:`continue_pore_fem` reaches 0.5.
 """
 from __future__ import annotations
 
