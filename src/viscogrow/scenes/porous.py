@@ -21,12 +21,12 @@ Beside both, the paper's first-order prediction k/k0(g tau), eq.
 from __future__ import annotations
 
 import math
-from typing import Optional
+from typing import Annotated, Optional
 
 import numpy as np
 from pydantic import Field
 
-from ..config import NonNegativeNumber, PositiveNumber, Section as _Base
+from ..config import NonNegativeNumber, Number, PositiveNumber, Section as _Base
 from ..outputs import RunContext, RunResult, finish_legend, new_figure, save_figure
 
 NAME = "porous"
@@ -38,12 +38,29 @@ DEFAULT_MODEL = "reduced"
 MESH_MODELS = ("fem",)
 
 
+class GrainsSection(_Base):
+    """``porous.fem.grains:`` the grains of ``geometry: grains`` (:mod:`viscogrow.fem.grain_cell`:
+    developed inflow at y = 0, traction-free outlet; drive and outlet are the pore's keys):
+    either ``positions: [[x, y, r], ...]`` or a seeded random packing ``porosity``, ``radius``,
+    ``seed`` keeping ``margin`` (default 2r) grain-free at the inlet and the outlet;
+    ``mesh_size``: the element size on the grains (default a quarter of the cell's)."""
+
+    positions: Optional[list[Annotated[list[Number], Field(min_length=3, max_length=3)]]] = None
+    porosity: Optional[PositiveNumber] = None
+    radius: Optional[PositiveNumber] = None
+    seed: int = 0
+    margin: Optional[PositiveNumber] = None
+    mesh_size: Optional[PositiveNumber] = None
+
+
 class PoreMeshSection(_Base):
     """``porous.fem:`` the 2-D pore |x| < L, 0 < y < length (:mod:`viscogrow.fem.pore`):
     drive through_flow (the reduced model's developed inflow at y = 0) or dead_end
     (v = 0 there, filled by growth alone); outlet developed or traction_free; element
     sizes inside and at the walls; the permeability is measured in the middle half."""
 
+    geometry: str = "pore"            # pore | grains (a channel with grains, ``grains:``)
+    grains: GrainsSection = Field(default_factory=GrainsSection)
     length: PositiveNumber = 4.0
     drive: str = "through_flow"
     outlet: str = "developed"
@@ -92,6 +109,40 @@ def check(config) -> tuple[str, str] | None:
             if getattr(section.fem, key) not in allowed:
                 return f"porous.fem.{key}", (f"expected one of {', '.join(allowed)}, "
                                              f"got {getattr(section.fem, key)!r}")
+        if section.fem.geometry not in GEOMETRIES:
+            return "porous.fem.geometry", (f"expected one of {', '.join(GEOMETRIES)}, "
+                                           f"got {section.fem.geometry!r}")
+        if section.fem.geometry == "grains":
+            return _check_grains(config)
+    return None
+
+
+GEOMETRIES = ("pore", "grains")
+
+
+def _check_grains(config) -> tuple[str, str] | None:
+    """The grains lie inside the cell, apart, and leave grain-free bands for k_cell."""
+    W, length = config.porous.half_width, config.porous.fem.length
+    grains = config.porous.fem.grains
+    key = "porous.fem.grains"
+    if (grains.positions is None) == (grains.porosity is None):
+        return key, "give either positions: [[x, y, r], ...] or porosity (with radius)"
+    if grains.porosity is not None:
+        if grains.porosity >= 1:
+            return f"{key}.porosity", f"expected a number in (0, 1), got {grains.porosity:g}"
+        if grains.radius is None:
+            return f"{key}.radius", "a random packing needs the grain radius"
+    for k, (x, y, r) in enumerate(grains.positions or []):
+        if not (r > 0 and abs(x) + r < W and r < y < length - r):
+            return f"{key}.positions.{k}", (f"grain ({x:g}, {y:g}, {r:g}) is not inside the "
+                                            f"cell |x| < {W:g}, 0 < y < {length:g}")
+        for j, (x2, y2, r2) in enumerate(grains.positions[:k]):
+            if math.hypot(x - x2, y - y2) <= r + r2:
+                return f"{key}.positions.{k}", f"grain {k} overlaps grain {j}"
+    try:
+        _grain_cell_parameters(config)
+    except ValueError as error:
+        return key, str(error)
     return None
 
 
@@ -109,6 +160,8 @@ def _first_order_curves(section, eta: float) -> dict[str, np.ndarray]:
 
 
 def run(config, model: str, context: RunContext) -> RunResult:
+    if model == "fem" and config.porous.fem.geometry == "grains":
+        return _run_grains(config, context)
     return {"reduced": _run_reduced, "viscous": _run_viscous, "fem": _run_fem}[model](config, context)
 
 
@@ -228,6 +281,69 @@ def _run_fem(config, context: RunContext) -> RunResult:
                      attrs={"drive": mesh_section.drive, "outlet": mesh_section.outlet})
 
 
+def _grain_cell_parameters(config):
+    """The config's grain cell (:class:`viscogrow.fem.grain_cell.GrainCellParameters`)."""
+    from ..fem.grain_cell import GrainCellParameters, Packing
+
+    section, mesh_section = config.porous, config.porous.fem
+    grains = mesh_section.grains
+    mode = config.material.to_material().modes[0]
+    return GrainCellParameters(
+        half_width=section.half_width, length=mesh_section.length,
+        grains=(tuple(map(tuple, grains.positions)) if grains.positions is not None else
+                Packing(grains.porosity, grains.radius, grains.seed, grains.margin)),
+        viscosity=mode.viscosity, relaxation_time=mode.relaxation_time, slip=section.slip,
+        growth_rate=config.growth.expression.value(), mean_inflow=section.mean_inflow,
+        mesh_size=mesh_section.mesh_size, grain_mesh_size=grains.mesh_size,
+        continuation_step=section.continuation_step)
+
+
+def _run_grains(config, context: RunContext) -> RunResult:
+    """The grain cell by the FEM, continued in tau: k_cell and the force on each grain."""
+    from mpi4py import MPI
+
+    from ..fem.fields import FieldWriter
+    from ..fem.grain_cell import GrainCellDivergence, solve_grain_cell
+    from ..outputs import SceneFailure
+    from ..reference import darcy_permeability
+
+    parameters = _grain_cell_parameters(config)
+    g = parameters.growth_rate
+    summary = {"k0": darcy_permeability(parameters.half_width, parameters.viscosity,
+                                        parameters.slip),
+               "weissenberg": g * parameters.relaxation_time}
+
+    def branch_group(branch):
+        return {"branch": {"weissenberg": g * branch["relaxation_time"],
+                           "k_ratio": branch["k_cell"] / summary["k0"]}}
+
+    try:
+        result = solve_grain_cell(parameters, context.comm or MPI.COMM_WORLD)
+    except GrainCellDivergence as error:  # stiff stress layers at the grains
+        taus = error.branch["relaxation_time"]
+        summary["end_of_branch"] = float(g * taus[-1]) if len(taus) else 0.0
+        raise SceneFailure(f"g tau = {summary['weissenberg']:g}: {error}",
+                           RunResult(summary=summary, groups=branch_group(error.branch))) from None
+    x, y, r = np.array(result["grains"]).reshape(-1, 3).T
+    drag, lift = np.array([result["forces"][f"grain_{k}"] for k in range(len(x))]).reshape(-1, 2).T
+    summary.update({"k_cell": result["k_cell"], "permeability": result["k_cell"],
+                    "k_ratio": result["k_ratio"], "k_cell_stress": result["k_cell_stress"],
+                    "k_ratio_stress": result["k_cell_stress"] / summary["k0"],
+                    "porosity": result["porosity"],
+                    "dofs": result["dofs"], "newton_iterations": result["newton_iterations"]})
+    for k in range(len(x)):
+        summary.update({f"drag_grain_{k}": drag[k], f"lift_grain_{k}": lift[k]})
+    groups = {"grains": {"x": x, "y": y, "r": r, "drag": drag, "lift": lift},
+              **branch_group(result["branch"])}
+    if config.porous.fem.xdmf:
+        writer = FieldWriter(str(context.folder / f"{context.name}_fields.xdmf"),
+                             result["velocity"].function_space.mesh, 1)
+        writer.write(0.0, result["velocity"], result["pressure"], result["stress"])
+        writer.close()
+    return RunResult(summary=summary, groups=groups,
+                     attrs={"geometry": "grains", "bands": str(parameters.measuring_bands)})
+
+
 def _run_reduced(config, context: RunContext) -> RunResult:
     section = config.porous
     solution, summary, groups = _reduced_branch(config)
@@ -251,7 +367,32 @@ def _run_reduced(config, context: RunContext) -> RunResult:
     return RunResult(summary=summary, groups=groups)
 
 
+def _grain_figures(runs, folder) -> None:
+    """k_cell/k0 along each run's continuation and the drag on each grain vs g tau."""
+    fig, (ratio, drag) = new_figure(2)
+    for _, result in runs:
+        branch = result.groups.get("branch")
+        if branch is not None:
+            ratio.plot(branch["weissenberg"], branch["k_ratio"], "C0-", lw=1)
+        if "k_ratio" in result.summary:
+            ratio.plot(result.summary["weissenberg"], result.summary["k_ratio"], "C0o")
+    done = [result for _, result in runs if "grains" in result.groups]
+    if done:
+        weissenberg = [result.summary["weissenberg"] for result in done]
+        forces = np.array([result.groups["grains"]["drag"] for result in done])
+        for k, column in enumerate(forces.T[:10]):
+            drag.plot(weissenberg, column, "o-", ms=3, label=f"grain {k}")
+    ratio.plot([], [], "C0-o", label="FEM grain cell (continued in gτ)")
+    ratio.set(xlabel="gτ", ylabel="k_cell / k0", title="permeability of the cell")
+    drag.set(xlabel="gτ", ylabel="drag F_y", title="force along the flow on each grain")
+    finish_legend(ratio)
+    finish_legend(drag)
+    save_figure(fig, folder / "permeability.png")
+
+
 def figures(study, runs, folder) -> None:
+    if study.model == "fem" and study.config.porous.fem.geometry == "grains":
+        return _grain_figures(runs, folder)
     fig, (profiles, ratio) = new_figure(2)
     for run, (_, result) in zip(study.runs, runs):
         if "profiles" in result.groups:
