@@ -23,11 +23,14 @@ fluid (tau = 0, one linear solve) in increments of ``continuation_step`` in g ta
 bisected; after ``continuation_retries`` such retries in all the branch ends at the last
 converged tau and :class:`GrainCellDivergence` carries it.
 
-Where it ends (no-slip, W = 1, v0 = 1, g = 1, mesh of the bundled studies): the
-single on-axis grain (r = 0.4) and the packing (porosity 0.85, r = 0.2) both
-converge through g tau = 0.3 and beyond, as far as the bundled sweeps go; the
-stress boundary layers on the grains are what limits it, as the shear Weissenberg
-number tau v/r grows (see the module's report in README.md).
+Where it ends, measured (no-slip, W = 1, v0 = 1, g = 1, h = 0.25 inside, 0.05 on the
+grains, the bundled studies): the single grain r = 0.3 at mid-length of l = 4 up to
+g tau = 0.10 (0.116 with 0.025 on the grain); the packing of porosity 0.92 (5 grains
+of r = 0.25, seed 1, l = 6) up to 0.042. Both end where tau gamma_max reaches 6-8,
+gamma_max the largest shear rate at the grains (58 and 190 in the Stokes flow, the
+packing's in its narrow gaps): the thin stress boundary layers on the grains, the
+high-Weissenberg limit of the DG1 stresses, end the branch, not g tau itself. (The
+empty cell follows the reduced model at g tau = 0.1, tests/test_grain_cell.py.)
 
 Effective permeability. Darcy's law for the cell relates the superficial mean
 velocity <v_y> = Q(y)/(2W) to the gradient of the mean pressure over cross-sections

@@ -33,7 +33,8 @@ NAME = "porous"
 DESCRIPTION = "Navier-slip pore: permeability rises only with growth AND viscoelasticity"
 MODELS = {"viscous": "closed-form growing Stokes profiles: k = k0 with and without growth",
           "reduced": "the SI's 1-D ansatz (six ODEs, derived here), continued in g tau",
-          "fem": "the 2-D pore on a Gmsh mesh (DOLFINx): through-flow or dead end, k two ways"}
+          "fem": "the 2-D pore on a Gmsh mesh (DOLFINx): through-flow or dead end, k two ways; "
+                 "or a channel with grains (fem.geometry: grains)"}
 DEFAULT_MODEL = "reduced"
 MESH_MODELS = ("fem",)
 
@@ -376,13 +377,15 @@ def _grain_figures(runs, folder) -> None:
             ratio.plot(branch["weissenberg"], branch["k_ratio"], "C0-", lw=1)
         if "k_ratio" in result.summary:
             ratio.plot(result.summary["weissenberg"], result.summary["k_ratio"], "C0o")
-    done = [result for _, result in runs if "grains" in result.groups]
-    if done:
-        weissenberg = [result.summary["weissenberg"] for result in done]
-        forces = np.array([result.groups["grains"]["drag"] for result in done])
-        for k, column in enumerate(forces.T[:10]):
+            ratio.plot(result.summary["weissenberg"], result.summary["k_ratio_stress"], "C2^")
+    finished = [result for _, result in runs if "grains" in result.groups]
+    if finished:
+        weissenberg = [result.summary["weissenberg"] for result in finished]
+        forces = np.array([result.groups["grains"]["drag"] for result in finished])
+        for k, column in enumerate(forces.T):
             drag.plot(weissenberg, column, "o-", ms=3, label=f"grain {k}")
-    ratio.plot([], [], "C0-o", label="FEM grain cell (continued in gτ)")
+    ratio.plot([], [], "C0-o", label="k_cell from the multiplier p (continued in gτ)")
+    ratio.plot([], [], "C2^", label="k_cell_stress from the mean axial stress")
     ratio.set(xlabel="gτ", ylabel="k_cell / k0", title="permeability of the cell")
     drag.set(xlabel="gτ", ylabel="drag F_y", title="force along the flow on each grain")
     finish_legend(ratio)

@@ -1,0 +1,124 @@
+"""The grain cell (:mod:`viscogrow.fem.grain_cell`): the published drag on a confined
+cylinder, the empty cell's exact and reduced-model permeabilities, and the
+``geometry: grains`` studies from the CLI."""
+from __future__ import annotations
+
+import h5py
+import numpy as np
+import pytest
+
+from conftest import run_cli
+from test_cli_errors import _check_one_line_error
+from viscogrow.fem.grain_cell import GrainCellParameters, solve_grain_cell
+from viscogrow.reduced.pore import PoreParameters, solve_pore
+
+# Hulsen, Fattal & Kupferman, J. Non-Newt. Fluid Mech. 127 (2005) 27 (Alves, Pinho &
+# Oliveira 2001 agree): creeping Newtonian flow past a cylinder of radius R on the axis
+# of a channel of half-width 2R, drag per unit length F / (eta U), U the mean velocity
+PUBLISHED_DRAG = 132.358
+
+
+def test_confined_cylinder_drag_matches_the_published_value():
+    """tau = 0, g = 0, R = 1, W = 2, l = 30R, grain at mid-length, parabolic inflow,
+    traction-free outlet: drag / (eta U) against 132.358, and no lift.
+
+    Measured error at h = 0.5 inside, h_grain = 0.1, 0.05, 0.025, 0.0125 on the grain:
+    -4.0e-3, -1.2e-3, -2.3e-4, +7e-5 (the polygonal grain's O(h^2) area deficit
+    dominates; the steps shrink ~3x per halving), and h = 0.25 inside moves the
+    h_grain = 0.025 value by 3.5e-4. So the error of this mesh (h_grain = 0.025, 37k
+    dofs, 2 s to solve) is ~4e-4 at most: bound 1e-3. The lift of the on-axis grain is
+    zero but for the mesh's asymmetry: measured |lift| / drag = 9e-6 here (1e-4 at
+    h = 1); bound 1e-4."""
+    result = solve_grain_cell(GrainCellParameters(
+        half_width=2.0, length=30.0, grains=((0.0, 15.0, 1.0),), mesh_size=0.5,
+        grain_mesh_size=0.025))
+    drag, lift = result["forces"]["grain_0"]
+    assert abs(drag / PUBLISHED_DRAG - 1) < 1e-3, drag
+    assert abs(lift) < 1e-4 * drag, lift
+
+
+def test_empty_cell_growing_stokes_permeability_is_k0():
+    """No grains, tau = 0, g = 1: the growing Stokes flow, <v_y> = v0 + g y and
+    -d<p>/dy = <v_y>/k0, so k_cell = k0 = L^2/(3 eta) exactly; only the traction-free
+    outlet (zero shear, unlike the developed flow) and the inflow's missing v_x
+    disturb the bands (2, 4) and (4, 6) of l = 8. Measured |k_cell/k0 - 1| = 3.8e-6
+    (l = 8) and 7e-8 (l = 12) at h = L/4, and 6.4e-4 for l = 4 (the bands near both ends);
+    bound 1e-4. k_cell_stress agrees (S_yy is uniform along y)."""
+    result = solve_grain_cell(GrainCellParameters(length=8.0, growth_rate=1.0))
+    assert abs(result["k_ratio"] - 1) < 1e-4
+    assert abs(result["k_cell_stress"] / result["k0"] - 1) < 1e-4
+
+
+def test_empty_cell_approaches_the_reduced_model_at_gtau_0_1():
+    """No grains, g = 1, tau = 0.1 (continued from tau = 0 in steps of 0.02): away from
+    the inlet the flow forgets the non-growing inflow and becomes the reduced 1-D model's
+    developed state, whose k/k0 = 1.32588 (viscogrow.reduced.pore). Measured relative
+    difference of k_cell: 5.7e-4 (h = L/4, l = 8). It is the entrance and the outlet, not
+    the mesh: h = L/8 gives 6.5e-4, l = 12 gives 2e-5. Bound 2e-3 (the growth effect,
+    k/k0 - 1 = 0.33, to 0.6 %)."""
+    result = solve_grain_cell(GrainCellParameters(length=8.0, growth_rate=1.0,
+                                                  relaxation_time=0.1))
+    reduced = solve_pore(PoreParameters(half_width=1.0, viscosity=1.0, slip=np.inf,
+                                        mean_inflow=1.0, relaxation_time=0.1,
+                                        growth_rate=1.0, points=32))
+    assert abs(result["k_ratio"] / reduced.permeability_ratio - 1) < 2e-3
+    np.testing.assert_allclose(result["branch"]["relaxation_time"], [0, 0.02, 0.04, 0.06,
+                                                                     0.08, 0.1])
+
+
+@pytest.mark.parametrize("study, grains", [("porous-grain", 1), ("porous-packing", 5)])
+def test_bundled_grain_studies_write_k_cell_and_forces(tmp_path, study, grains):
+    """Both bundled studies run from the CLI; results.h5 holds k_cell, k_cell/k0, the
+    drag and lift of every grain per run and the grains group. At g tau = 0 (growing
+    Stokes) the cell is less permeable than the empty channel (k_cell < k0), and it
+    grows with g tau along each run's continuation (measured: x1.52 by g tau = 0.1 for
+    the single grain, x1.12 by 0.03 for the packing)."""
+    out = tmp_path / study
+    result = run_cli("run", study, "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    with h5py.File(out / "results.h5", "r") as h5:
+        assert h5.attrs["status"] == "complete"
+        ratio = h5["summary/k_ratio"][()]
+        assert np.all(np.isfinite(h5["summary/k_cell"][()]))
+        assert 0 < ratio[0] < 1 and np.all(np.diff(ratio) > 0)
+        for k in range(grains):
+            assert np.all(h5[f"summary/drag_grain_{k}"][()] > 0)
+            assert np.all(np.isfinite(h5[f"summary/lift_grain_{k}"][()]))
+        last = h5[f"runs/{len(ratio) - 1}"]
+        assert last["grains/drag"].shape == (grains,)
+        np.testing.assert_allclose(last["grains/drag"][()],
+                                   [last[f"summary/drag_grain_{k}"][()] for k in range(grains)])
+        assert last["branch/k_ratio"][-1] == pytest.approx(ratio[-1])
+    assert (out / "permeability.png").stat().st_size > 10_000
+    assert (out / "run0_fields.xdmf").exists()
+
+
+GRAIN_ERRORS = [
+    ("geometry", "fem: {geometry: grain}", "porous.fem.geometry: expected one of pore, grains"),
+    ("no-grains", "fem: {geometry: grains}", "porous.fem.grains: give either positions"),
+    ("both", "fem: {geometry: grains, grains: {positions: [[0, 2, 0.3]], porosity: 0.9, "
+     "radius: 0.2}}", "porous.fem.grains: give either positions"),
+    ("outside", "fem: {geometry: grains, grains: {positions: [[0.9, 2, 0.3]]}}",
+     "porous.fem.grains.positions.0: grain (0.9, 2, 0.3) is not inside the cell"),
+    ("overlap", "fem: {geometry: grains, grains: {positions: [[0, 2, 0.3], [0.2, 2.2, 0.3]]}}",
+     "porous.fem.grains.positions.1: grain 1 overlaps grain 0"),
+    ("two-numbers", "fem: {geometry: grains, grains: {positions: [[0, 2]]}}",
+     "porous.fem.grains.positions.0"),
+    ("porosity", "fem: {geometry: grains, grains: {porosity: 1.5, radius: 0.2}}",
+     "porous.fem.grains.porosity: expected a number in (0, 1)"),
+    ("no-radius", "fem: {geometry: grains, grains: {porosity: 0.9}}",
+     "porous.fem.grains.radius: a random packing needs the grain radius"),
+    ("unknown-key", "fem: {geometry: grains, grains: {porosity: 0.9, radiu: 0.2}}",
+     "porous.fem.grains.radiu: unknown key; did you mean 'radius'"),
+]
+
+
+@pytest.mark.parametrize("case, section, expected", GRAIN_ERRORS, ids=[c[0] for c in GRAIN_ERRORS])
+def test_bad_grains_key_exits_2_with_one_line(tmp_path, case, section, expected):
+    study = tmp_path / "study.yaml"
+    study.write_text(f"scene: porous\nmodel: fem\nmaterial: {{eta: 1, tau: 0}}\n"
+                     f"porous: {{{section}}}\n")
+    out = tmp_path / "out"
+    result = run_cli("run", str(study), "--out", str(out))
+    _check_one_line_error(result, expected)
+    assert not out.exists()
