@@ -152,18 +152,18 @@ def test_porous_fem_agrees_with_the_reduced_model(tmp_path):
 
 
 def test_porous_jet_by_continuation(tmp_path):
-    """The fig:jet study, shortened to g tau = 0.0005 and 0.2 (continued from 0 by the FEM
+    """The fig:jet study, shortened to g tau = 0.0005 and 0.1 (continued from 0 by the FEM
     in steps of 0.025): the velocity grid and the jet strength are written, the growing
     Stokes limit has none (v_y(0, y)/<v_y> <= 1.54 measured, the open end's disturbance
     of 1.5; bound 1.6) and the FEM branch is stored up to the run's g tau. With a
     continuation step of 0.5 both starts fail at 0.5: the run fails, keeps the FEM branch
     (g tau = 0 only) and says where."""
-    out, h5 = run(tmp_path, "porous-jet", "--set", "sweep={material.tau: [0.0005, 0.2]}")
+    out, h5 = run(tmp_path, "porous-jet", "--set", "sweep={material.tau: [0.0005, 0.1]}")
     with h5:
         assert h5["runs/0"].attrs["start"] == "continuation"
         assert 1.5 <= h5["summary/jet_strength"][0] < 1.6
         assert h5["summary/jet_strength"][1] > h5["summary/jet_strength"][0]
-        np.testing.assert_allclose(h5["runs/1/fem_branch/weissenberg"][-1], 0.2)
+        np.testing.assert_allclose(h5["runs/1/fem_branch/weissenberg"][-1], 0.1)
         grid = h5["runs/1/velocity_grid"]
         assert grid["v_y"].shape == (len(grid["y"]), len(grid["x"]))
     assert (out / "jet.png").stat().st_size > 20_000

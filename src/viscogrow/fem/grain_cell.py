@@ -79,7 +79,7 @@ import ufl
 from mpi4py import MPI
 
 from viscogrow.expressions import Expression
-from viscogrow.fem.pore import WINDOW_QUADRATURE_DEGREE, _integral
+from viscogrow.fem.pore import WINDOW_QUADRATURE_DEGREE, domain_integral
 from viscogrow.fem.problem import BoundaryCondition, FEMProblem
 from viscogrow.fem.stepping import FEMDivergence, solve_fem
 from viscogrow.geometry.grains import grain_forces, grains_mesh, porosity, random_grains
@@ -227,9 +227,9 @@ def cell_permeability(mesh, velocity, pressure, stress, bands) -> dict[str, floa
         in_second, falling[0], ufl.conditional(ufl.And(y >= b1, y <= a2), 1.0, 0.0)))
     slope = ufl.conditional(in_first, rising[1], ufl.conditional(in_second, falling[1], 0.0))
     dx = ufl.dx(domain=mesh, metadata={"quadrature_degree": WINDOW_QUADRATURE_DEGREE})
-    flux = _integral(mesh, velocity[1] * weight * dx)
-    return {"k_cell": flux / _integral(mesh, pressure * slope * dx),
-            "k_cell_stress": -flux / _integral(mesh, (stress[2] - pressure) * slope * dx)}
+    flux = domain_integral(mesh, velocity[1] * weight * dx)
+    return {"k_cell": flux / domain_integral(mesh, pressure * slope * dx),
+            "k_cell_stress": -flux / domain_integral(mesh, (stress[2] - pressure) * slope * dx)}
 
 
 def continuation_times(params: GrainCellParameters) -> list[float]:

@@ -241,7 +241,8 @@ def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
     return problem, reduced
 
 
-def _integral(mesh, form) -> float:
+def domain_integral(mesh, form) -> float:
+    """The integral of a scalar UFL form over the whole mesh, summed over the ranks."""
     return mesh.comm.allreduce(fem.assemble_scalar(fem.form(form)), op=MPI.SUM)
 
 
@@ -256,9 +257,10 @@ def measure_permeability(mesh, velocity, pressure, stress, window) -> dict[str, 
     slope = ufl.conditional(inside, 4 * distance**3 * (y1 + y2 - 2 * y), 0.0)
     # the window cuts cells: a high fixed degree integrates the C^3 kink of w accurately
     dx = ufl.dx(domain=mesh, metadata={"quadrature_degree": WINDOW_QUADRATURE_DEGREE})
-    flux = _integral(mesh, velocity[1] * weight * dx)
-    pressure_gradient = -_integral(mesh, pressure * slope * dx)             # int dp/dy w
-    stress_gradient = -_integral(mesh, (stress[2] - pressure) * slope * dx)  # int dsigma_yy/dy w
+    flux = domain_integral(mesh, velocity[1] * weight * dx)
+    pressure_gradient = -domain_integral(mesh, pressure * slope * dx)  # int dp/dy w
+    # int dsigma_yy/dy w
+    stress_gradient = -domain_integral(mesh, (stress[2] - pressure) * slope * dx)
     return {"k_multiplier": -flux / pressure_gradient, "k_stress": flux / stress_gradient}
 
 
