@@ -460,26 +460,31 @@ def figures(study, runs, folder) -> None:
     finish_legend(profiles)
     finish_legend(ratio)
     save_figure(fig, folder / "permeability.png")
-    fields = [(result.summary["weissenberg"], result.groups["velocity_grid"])
+    fields = [(result.summary["weissenberg"], result.summary["jet_strength"],
+               result.groups["velocity_grid"])
               for _, result in runs if "velocity_grid" in result.groups]
     if fields:
         jet_figure(fields, folder / "jet.png")
 
 
-def jet_figure(fields: list[tuple[float, dict]], path) -> None:
-    """The paper's fig:jet style: colour |v|, arrows its direction, one panel per g tau,
-    the highest first (the paper: g tau = 0.5 left, 5e-4 right)."""
+def jet_figure(fields: list[tuple[float, float, dict]], path) -> None:
+    """The paper's fig:jet style: colour |v|, arrows its direction, one panel per
+    (g tau, jet strength, velocity grid), the highest g tau first (the paper: g tau =
+    0.5 left, 5e-4 right)."""
     fields = sorted(fields, key=lambda item: -item[0])
     fig, axes = new_figure(len(fields), width=2.6, height=4.2)
-    for ax, (gtau, grid) in zip(axes, fields):
+    for ax, (gtau, jet, grid) in zip(axes, fields):
         speed = np.hypot(grid["v_x"], grid["v_y"])
         image = ax.pcolormesh(grid["x"], grid["y"], speed, shading="gouraud", cmap="viridis")
-        every = (slice(None, None, 3), slice(None, None, 3))
+        every = (slice(None, None, 4), slice(2, None, 4))
+        arrow = 0.1 * (grid["x"][-1] - grid["x"][0])  # the arrows' length, in x units
         ax.quiver(grid["x"][every[1]], grid["y"][every[0]],
                   (grid["v_x"] / np.maximum(speed, 1e-300))[every],
                   (grid["v_y"] / np.maximum(speed, 1e-300))[every],
-                  color="w", scale=25, width=0.006)
-        ax.set(title=f"gτ = {gtau:g}", xlabel="x", aspect="equal")
+                  color="w", angles="xy", scale_units="xy", scale=1 / arrow, width=0.012)
+        ax.set(title=f"gτ = {gtau:g}\nmax v_y(0)/<v_y> = {jet:.2f}", xlabel="x",
+               aspect="equal", xticks=[grid["x"][0], 0.0, grid["x"][-1]])
+        ax.set_xticklabels([f"{grid['x'][0]:.3g}", "0", f"{grid['x'][-1]:.3g}"])
         fig.colorbar(image, ax=ax, shrink=0.8, label="|v|")
     axes[0].set_ylabel("y")
     save_figure(fig, path)
