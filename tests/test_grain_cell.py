@@ -93,6 +93,23 @@ def test_bundled_grain_studies_write_k_cell_and_forces(tmp_path, study, grains):
     assert (out / "run0_fields.xdmf").exists()
 
 
+def test_grain_run_beyond_the_end_of_the_branch_fails_and_keeps_it(tmp_path):
+    """The single grain continued towards g tau = 0.2: the branch ends near 0.10 (the
+    stress boundary layers on the grain, fem.grain_cell's docstring; measured 0.10 and
+    0.116 with the grain mesh halved). The run exits 1 with the reason, results.h5 is
+    'failed' and keeps the branch and end_of_branch (within one step, 0.025, of 0.10)."""
+    out = tmp_path / "beyond"
+    result = run_cli("run", "porous-grain", "--out", str(out), "--set",
+                     "sweep={material.tau: [0.2]}")
+    assert result.returncode == 1 and "the continuation in tau ends at tau" in result.stderr
+    with h5py.File(out / "results.h5", "r") as h5:
+        assert h5.attrs["status"] == "failed"
+        end = h5["runs/0/summary/end_of_branch"][()]
+        assert 0.075 <= end < 0.125
+        branch = h5["runs/0/branch/weissenberg"][()]
+        assert branch[0] == 0.0 and branch[-1] == pytest.approx(end)
+
+
 GRAIN_ERRORS = [
     ("geometry", "fem: {geometry: grain}", "porous.fem.geometry: expected one of pore, grains"),
     ("no-grains", "fem: {geometry: grains}", "porous.fem.grains: give either positions"),
