@@ -17,19 +17,18 @@ from dolfinx import fem
 from mpi4py import MPI
 
 from viscogrow import compat
-from viscogrow.fem.spaces import PRESSURE, VELOCITY, as_symmetric_tensor, stress_index
+from viscogrow.fem.spaces import PRESSURE, VELOCITY
 
 COMPONENTS = {"xx": (0, 0), "xy": (0, 1), "yy": (1, 1)}
 
 
 class Diagnostics:
-    def __init__(self, problem, w: fem.Function, sigma):
+    def __init__(self, problem, w: fem.Function, sigma, stresses):
+        """``sigma`` and ``stresses`` (the modes' S_i): UFL of w (``forms.Forms``)."""
         mesh = problem.mesh
         self.mesh = mesh
         fields = ufl.split(w)
         v, p = fields[VELOCITY], fields[PRESSURE]
-        modes = range(len(problem.material.modes))
-        stresses = [as_symmetric_tensor(fields[stress_index(i)]) for i in modes]
         total = sum(stresses[1:], stresses[0])
         n = ufl.FacetNormal(mesh)
         ds = ufl.Measure("ds", domain=mesh, subdomain_data=problem.facet_tags)

@@ -19,6 +19,13 @@ facet terms vanish and SUPG adds  int delta R_i : (v.grad T_i) dx  with
 delta = (4|v|^2/h^2 + 4/dt^2)^(-1/2). Every term of the transport carries the
 factor a, so the viscous mode (a = 0) is the algebraic S_i = eta E(v) + Q_i.
 
+The unknowns of a mode are its stress components or, with
+``stress_formulation="log_conformation"``, those of the log-conformation
+Psi = log(I + S_i/mu_i) (modes with tau > 0), and S_i = mu_i (exp(Psi) - I) enters
+every term above
+(:func:`mode_stress`, :mod:`viscogrow.fem.conformation`): the same residual,
+tested with the same T_i, in a different unknown.
+
 Time derivative (variable-step BDF, first step implicit Euler):
 
     dS/dt ~ (alpha_0 S^{n+1} + alpha_1 S^n + alpha_2 S^{n-1}) / dt
@@ -43,6 +50,7 @@ import ufl
 from dolfinx import fem
 from petsc4py import PETSc
 
+from viscogrow.fem.conformation import stress_of_log_conformation
 from viscogrow.fem.problem import FEMProblem
 from viscogrow.fem.spaces import PRESSURE, VELOCITY, as_symmetric_tensor, stress_index
 
@@ -97,6 +105,16 @@ def growth_corrected_strain_rate(v, g, dim: int):
     return L + L.T - 2 * g / dim * ufl.Identity(dim)
 
 
+def mode_stress(problem: FEMProblem, mode, constants: "ModeConstants", unknowns):
+    """A mode's stress tensor from its unknowns: the components (S_xx, S_xy, S_yy), or
+    with ``stress_formulation="log_conformation"`` (modes with tau > 0; a viscous mode
+    has no conformation) those of Psi = log(I + S/mu), S = mu (exp(Psi) - I), mu = c/a
+    (:mod:`viscogrow.fem.conformation`)."""
+    if problem.stress_formulation == "log_conformation" and not mode.is_viscous:
+        return stress_of_log_conformation(as_symmetric_tensor(unknowns), constants.c / constants.a)
+    return as_symmetric_tensor(unknowns)
+
+
 def upper_convected_transport(S, v, g, dim: int):
     """v.grad S - K S - S K^T with K = L - g/D I."""
     K = ufl.grad(v) - g / dim * ufl.Identity(dim)
@@ -111,6 +129,7 @@ class Forms:
     modes: list[ModeConstants]
     growth_rate: object            # UFL expression of g
     cauchy_stress: object          # UFL expression of sigma
+    mode_stresses: list            # UFL tensors S_i
     navier_slip: dict[str, fem.Constant]
 
 
@@ -136,7 +155,7 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
     vn_facet = ufl.dot(v("+"), n("+"))
     inflow = (vn - abs(vn)) / 2  # min(v.n, 0)
 
-    modes = []
+    modes, mode_stresses = [], []
     total_stress = 0
     F = 0
     for i, mode in enumerate(problem.material.modes):
@@ -145,9 +164,9 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
         modes.append(constants)
         a, b, c = constants.a, constants.b, constants.c
         k = stress_index(i)
-        S, T = as_symmetric_tensor(fields[k]), as_symmetric_tensor(tests[k])
-        S_old = as_symmetric_tensor(ufl.split(w_old)[k])
-        S_older = as_symmetric_tensor(ufl.split(w_older)[k])
+        S, T = mode_stress(problem, mode, constants, fields[k]), as_symmetric_tensor(tests[k])
+        S_old = mode_stress(problem, mode, constants, ufl.split(w_old)[k])
+        S_older = mode_stress(problem, mode, constants, ufl.split(w_older)[k])
         dS_dt = (time.alpha[0] * S + time.alpha[1] * S_old + time.alpha[2] * S_older) / time.dt
         R = a * (dS_dt + upper_convected_transport(S, v, g, dim)) + b * S - c * strain_rate
         if problem.stress_source is not None:
@@ -165,6 +184,7 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
             S_in = condition.stress(x, t, i) if condition.stress is not None else 0 * S
             F += -a * inflow * ufl.inner(S - S_in, T) * ds(tag)
         total_stress = total_stress + S
+        mode_stresses.append(S)
     stress_residual = F
 
     eta_s = _constant(mesh, problem.material.solvent_viscosity)
@@ -185,7 +205,7 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
 
     J = ufl.derivative(F, w, ufl.TrialFunction(w.function_space))
     P = block_preconditioner(problem, w, stress_residual, modes, eta_s, time, ds)
-    return Forms(F, J, P, modes, g, sigma, navier_slip)
+    return Forms(F, J, P, modes, g, sigma, mode_stresses, navier_slip)
 
 
 def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, eta_s, time, ds):

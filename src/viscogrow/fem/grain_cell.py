@@ -79,6 +79,7 @@ import ufl
 from mpi4py import MPI
 
 from viscogrow.expressions import Expression
+from viscogrow.fem.conformation import continuation_start
 from viscogrow.fem.pore import WINDOW_QUADRATURE_DEGREE, domain_integral
 from viscogrow.fem.problem import BoundaryCondition, FEMProblem
 from viscogrow.fem.stepping import FEMDivergence, solve_fem
@@ -121,6 +122,7 @@ class GrainCellParameters:
     continuation_step: float = 0.02   # of g tau (of tau when g = 0)
     continuation_retries: int = 3
     steady_time: float = 1e8          # in units of 1/g, else tau, else 1
+    stress_formulation: str = "stress"  # | "log_conformation" (viscogrow.fem.conformation)
 
     def __post_init__(self):
         if not self.slip > 0:
@@ -202,6 +204,7 @@ def grain_cell_problem(params: GrainCellParameters, mesh, facet_tags, names,
     return FEMProblem(
         mesh, facet_tags, names, Material((mode,)), Expression.parse(params.growth_rate),
         conditions, end_time=steady, dt=steady, scheme="euler", max_step_cuts=0,
+        stress_formulation=params.stress_formulation,
         initial_velocity=None if velocity is None else (lambda x: velocity),
         initial_stress=None if stress is None else (lambda x, i: stress))
 
@@ -254,10 +257,12 @@ def solve_grain_cell(params: GrainCellParameters, comm: MPI.Comm = MPI.COMM_WORL
                                           params.grading_distance, comm=comm)
     bands = params.measuring_bands
     taus, k_cells, iterations = [], [], 0
-    start, result, done, failures = None, None, 0.0, []
+    result, done, failures = None, 0.0, []
     pending = continuation_times(params)
     while pending:
         tau = pending[0]
+        start = None if result is None else (result.velocity, continuation_start(
+            result.stresses[0], done, tau, params.stress_formulation))
         try:
             result = solve_fem(grain_cell_problem(replace(params, relaxation_time=tau),
                                                   mesh, facet_tags, names, start))
@@ -273,7 +278,6 @@ def solve_grain_cell(params: GrainCellParameters, comm: MPI.Comm = MPI.COMM_WORL
             continue
         pending.pop(0)
         done = tau
-        start = (result.velocity, result.stresses[0])
         iterations += int(result.diagnostics["newton_iterations"].sum())
         taus.append(tau)
         permeabilities = cell_permeability(mesh, result.velocity, result.pressure,

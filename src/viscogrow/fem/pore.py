@@ -127,6 +127,7 @@ class PoreFEMParameters:
     grid_points: tuple[int, int] = (21, 41)   # (nx odd, ny) velocity samples (the jet)
     steady_time: float = 1e8          # in units of the reduced model's time scale ...
     steady_steps: int = 1             # ... marched in this many implicit-Euler steps
+    stress_formulation: str = "stress"  # | "log_conformation" (viscogrow.fem.conformation)
 
     def __post_init__(self):
         if self.drive not in DRIVES:
@@ -237,6 +238,7 @@ def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
         mesh, facet_tags, names, Material((mode,)), Expression.parse(params.growth_rate),
         {"wall_left": wall, "wall_right": wall, "bottom": bottom, "top": top},
         end_time=steady, dt=steady / params.steady_steps, scheme="euler",
+        stress_formulation=params.stress_formulation,
         initial_stress=start_stress, initial_velocity=start_velocity)
     return problem, reduced
 

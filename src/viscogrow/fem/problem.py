@@ -27,6 +27,7 @@ import numpy as np
 from viscogrow.expressions import Expression
 from viscogrow.material import Material
 
+STRESS_FORMULATIONS = ("stress", "log_conformation")
 BOUNDARY_KINDS = ("frictionless", "symmetry", "no_slip", "navier_slip",
                   "traction_free", "inflow")
 
@@ -85,6 +86,7 @@ class FEMProblem:
     stress_degree: int = 1
     stress_family: str = "DG"            # "DG" (upwind fluxes) | "CG" (SUPG)
     stabilisation: str = "upwind"        # DG: "upwind" | "none";  CG: "supg" | "none"
+    stress_formulation: str = "stress"   # "stress" | "log_conformation" (fem.conformation)
     drag: float = 0.0                    # substrate drag coefficient Gamma
     substrate_velocity: Callable[[Any, Any], Any] | None = None
     body_force: Callable[[Any, Any], Any] | None = None            # f(x, t)
@@ -122,6 +124,11 @@ class FEMProblem:
         if self.stress_family == "CG" and self.material.solvent_viscosity <= 0:
             raise ValueError("continuous (CG) stresses need a solvent viscosity: without it the "
                              "three-field (S, v, p) problem is not inf-sup stable (use DG)")
+        if self.stress_formulation not in STRESS_FORMULATIONS:
+            raise ValueError(f"unknown stress formulation {self.stress_formulation!r} "
+                             f"({' | '.join(STRESS_FORMULATIONS)})")
+        if self.stress_formulation == "log_conformation" and self.stress_family != "DG":
+            raise ValueError("log_conformation needs DG stresses (nodal values)")
         unknown = set(self.boundary_conditions) - set(self.boundary_names)
         if unknown:
             raise ValueError(f"boundary conditions on unknown boundaries {sorted(unknown)} "
@@ -155,5 +162,5 @@ class FEMResult:
     velocity: Any                 # final dolfinx Functions (collapsed)
     pressure: Any
     stresses: list                # one per mode
-    solution: Any = None          # the mixed Function (v, p, S_1..S_m)
+    solution: Any = None          # the mixed Function (v, p, S_1..S_m; Psi_i for log-conformation)
     restarted_at: float | None = None  # the checkpoint's time when restarted from one

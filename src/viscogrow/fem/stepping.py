@@ -47,42 +47,57 @@ from viscogrow.fem.boundary import dirichlet_conditions
 from viscogrow.fem.diagnostics import Diagnostics
 from viscogrow.fem.fields import FieldWriter
 from viscogrow.fem.forms import TimeLevel, growing_maxwell_forms
+from viscogrow.fem.conformation import log_conformation_values, stress_values
 from viscogrow.fem.newton import NewtonSolver
 from viscogrow.fem.problem import FEMProblem, FEMResult
 from viscogrow.fem.spaces import PRESSURE, VELOCITY, mixed_space, stress_index
 
 
+def _log_conformation_moduli(problem: FEMProblem) -> list[float | None] | None:
+    """mu = c/a of each mode whose unknowns are its log-conformation (None: its stress)."""
+    if problem.stress_formulation != "log_conformation":
+        return None
+    return [None if mode.is_viscous else mode.constitutive_coefficients()[2]
+            / mode.constitutive_coefficients()[0] for mode in problem.material.modes]
+
+
 def _assign_initial_state(problem: FEMProblem, W, w: fem.Function) -> None:
     x = ufl.SpatialCoordinate(problem.mesh)
+    moduli = _log_conformation_moduli(problem)
     pieces = []
     if problem.initial_velocity is not None:
-        pieces.append((VELOCITY, problem.initial_velocity(x)))
+        pieces.append((VELOCITY, problem.initial_velocity(x), None))
     if problem.initial_stress is not None:
-        pieces += [(stress_index(i), problem.initial_stress(x, i))
+        pieces += [(stress_index(i), problem.initial_stress(x, i), moduli and moduli[i])
                    for i in range(len(problem.material.modes))]
-    for sub, value in pieces:
+    for sub, value, modulus in pieces:
         space, dofs = W.sub(sub).collapse()
         function = fem.Function(space)
         function.interpolate(compat.expression(value, space))
-        w.x.array[dofs] = function.x.array
+        # DG dofs are nodal values: the log is taken node by node
+        w.x.array[dofs] = (function.x.array if modulus is None
+                           else log_conformation_values(function.x.array, modulus))
     w.x.scatter_forward()
 
 
 class _Fields:
-    """Collapsed copies of v, p and S_i (sub-spaces and dof maps built once)."""
+    """Collapsed copies of v, p and S_i (sub-spaces and dof maps built once); log-
+    conformation unknowns (``moduli`` given) are returned as the stresses S_i."""
 
-    def __init__(self, W, number_of_modes: int):
+    def __init__(self, W, number_of_modes: int, moduli: list[float] | None = None):
         subs = [VELOCITY, PRESSURE] + [stress_index(i) for i in range(number_of_modes)]
         collapsed = [W.sub(sub).collapse() for sub in subs]
         self.spaces = [space for space, _ in collapsed]
         self.dofs = [np.asarray(dofs) for _, dofs in collapsed]
+        self.moduli = [None, None] + (moduli or [None] * number_of_modes)
 
     def extract(self, w: fem.Function) -> list[fem.Function]:
         """New Functions (v, p, S_1..S_m) holding the values of ``w``, ghosts included."""
         functions = []
-        for space, dofs in zip(self.spaces, self.dofs):
+        for space, dofs, modulus in zip(self.spaces, self.dofs, self.moduli):
             function = fem.Function(space)
-            function.x.array[:] = w.x.array[dofs]
+            function.x.array[:] = (w.x.array[dofs] if modulus is None
+                                   else stress_values(w.x.array[dofs], modulus))
             functions.append(function)
         return functions
 
@@ -167,8 +182,8 @@ def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = No
                           problem.linear_solver,
                           problem.petsc_options, problem.newton_rtol, problem.newton_atol,
                           problem.newton_stol, problem.max_newton_iterations, number_of_modes)
-    diagnostics = Diagnostics(problem, w, forms.cauchy_stress)
-    fields = _Fields(W, number_of_modes)
+    diagnostics = Diagnostics(problem, w, forms.cauchy_stress, forms.mode_stresses)
+    fields = _Fields(W, number_of_modes, _log_conformation_moduli(problem))
     if not dirichlet.fixes_pressure:
         pressure_integral = fem.form(ufl.split(w)[PRESSURE] * ufl.dx)
         area = mesh.comm.allreduce(

@@ -89,7 +89,8 @@ def _default_boundaries() -> dict[str, BoundarySection]:
 
 class DiscretisationSection(Section):
     """Time scheme (euler: order 1, bdf2: order 2), adaptive step, elements
-    (Taylor-Hood P2/P1 for v, p; stresses DG with upwind fluxes or CG with SUPG),
+    (Taylor-Hood P2/P1 for v, p; stresses DG with upwind fluxes or CG with SUPG; the
+    stress unknowns themselves or their log-conformation, ``stress_formulation``),
     substrate drag Gamma, Newton iterations per solve and halvings of dt when a
     step fails (``max_step_cuts``), a checkpoint every n steps (``checkpoint_every``,
     0: none; ``viscogrow run --resume`` continues an interrupted run from it), the linear solver (mumps LU, or fieldsplit: GMRES with a
@@ -103,6 +104,7 @@ class DiscretisationSection(Section):
     stress_degree: int = 1
     stress_family: str = "DG"
     stabilisation: str = "upwind"
+    stress_formulation: str = "stress"
     drag: NonNegativeNumber = 0.0
     linear_solver: str = "mumps"
     petsc_options: dict[str, Union[str, float, int, bool]] = Field(default_factory=dict)
@@ -116,7 +118,8 @@ class DiscretisationSection(Section):
     @model_validator(mode="after")
     def _check(self) -> "DiscretisationSection":
         choices = {"scheme": ("euler", "bdf2"), "stress_family": ("DG", "CG"),
-                   "linear_solver": ("mumps", "fieldsplit")}
+                   "linear_solver": ("mumps", "fieldsplit"),
+                   "stress_formulation": ("stress", "log_conformation")}
         for key, allowed in choices.items():
             if getattr(self, key) not in allowed:
                 raise ValueError(f"{key}: expected one of {', '.join(allowed)}, "
@@ -188,7 +191,8 @@ def build_problem(config, section: FEMSection, context: RunContext):
         adaptive=options.adaptive, time_tolerance=options.time_tolerance,
         velocity_degree=options.velocity_degree, stress_degree=options.stress_degree,
         stress_family=options.stress_family, stabilisation=options.stabilisation,
-        drag=options.drag, linear_solver=options.linear_solver,
+        stress_formulation=options.stress_formulation, drag=options.drag,
+        linear_solver=options.linear_solver,
         petsc_options=dict(options.petsc_options),
         max_newton_iterations=options.max_newton_iterations, max_step_cuts=options.max_step_cuts,
         checkpoint_path=checkpoint if options.checkpoint_every else None,

@@ -1,0 +1,83 @@
+"""Log-conformation (:mod:`viscogrow.fem.conformation`): the closed-form matrix
+exponential and logarithm, and the FEM in the Psi = log C unknowns, which must give the
+stress formulation's discrete solution wherever both represent the stress exactly."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+from scipy.linalg import expm
+
+from viscogrow.fem.conformation import (SERIES_BELOW, exp_symmetric,
+                                        log_conformation_values, stress_values)
+from viscogrow.geometry import channel_mesh
+from viscogrow.material import Material, MaxwellMode
+from viscogrow.reference import channel_sigma_xx
+
+from test_fem_channel import solve_channel, wall_stress
+
+# Psi = (xx, xy, yy): isotropic (q = 0), either side of the series switch, and far
+# from isotropy (q = 1, 25), where exp has eigenvalues up to e^7
+SAMPLES = np.array([[0.3, 0.0, 0.3],
+                    [0.1, 0.5 * np.sqrt(SERIES_BELOW), 0.1],
+                    [0.2, 1.5 * np.sqrt(SERIES_BELOW), 0.2],
+                    [-0.4, 0.6, 1.2],
+                    [2.0, 4.0, -4.0]])
+
+
+def as_matrix(components):
+    xx, xy, yy = components
+    return np.array([[xx, xy], [xy, yy]])
+
+
+def test_numpy_exp_and_log_are_expm_and_inverse():
+    """stress_values = mu (expm(Psi) - I) to 1e-12 relative to mu |expm| (measured
+    5e-18), and log_conformation_values inverts it to 1e-11 relative (measured 4e-13:
+    the last sample's conformation has condition number e^9)."""
+    modulus = 2.5
+    stress = stress_values(SAMPLES.ravel(), modulus).reshape(-1, 3)
+    for psi, S in zip(SAMPLES, stress):
+        exact = modulus * (expm(as_matrix(psi)) - np.eye(2))
+        assert np.abs(as_matrix(S) - exact).max() < 1e-12 * np.abs(expm(as_matrix(psi))).max() * modulus
+    back = log_conformation_values(stress.ravel(), modulus).reshape(-1, 3)
+    assert np.abs(back - SAMPLES).max() < 1e-11 * np.abs(SAMPLES).max()
+
+
+def test_log_refuses_a_stress_that_is_no_conformation():
+    with pytest.raises(ValueError, match="positive-definite"):
+        log_conformation_values(np.array([-1.5, 0.0, 0.0]), 1.0)  # C_xx = -0.5
+
+
+@pytest.mark.parametrize("psi", SAMPLES.tolist())
+def test_ufl_exp_is_expm(psi):
+    """exp_symmetric of a constant Psi, integrated over a unit cell, is expm(Psi) to
+    1e-13 relative: the exact branch and the series (q < SERIES_BELOW) alike."""
+    mesh = channel_mesh(0.5, 1.0, 2.0)[0]
+    constant = fem.Constant(mesh, np.array(as_matrix(psi), dtype=float))
+    area = 1.0
+    exact = expm(as_matrix(psi))
+    for i in range(2):
+        for j in range(2):
+            value = mesh.comm.allreduce(fem.assemble_scalar(fem.form(
+                exp_symmetric(constant)[i, j] * ufl.dx(domain=mesh))), op=MPI.SUM) / area
+            assert abs(value - exact[i, j]) < 1e-13 * np.abs(exact).max(), (i, j)
+
+
+@pytest.mark.parametrize("gtau", [0.5, 2.0])
+def test_channel_log_conformation_is_the_stress_formulation(gtau):
+    """The channel's uniform stress is exact in both unknowns (Psi uniform too), so
+    log-conformation and the stress formulation give the same discrete solution: wall
+    stress to 1e-7 relative (measured 6e-10 and 6e-9: the Newton tolerances), and the
+    closed form to 2e-4 (BDF2 at dt = tau/100: measured 1.7e-5 and 5e-5), also for
+    g tau = 2, where S grows like e^{(g tau - 1) t/tau} and Psi linearly."""
+    channel = channel_mesh(half_width=1.0, length=2.0, mesh_size=1.0)
+    stress = solve_channel(channel, gtau, end_time=1.0, dt=1e-2)
+    logarithm = solve_channel(channel, gtau, end_time=1.0, dt=1e-2,
+                              stress_formulation="log_conformation")
+    scale = np.abs(wall_stress(stress)).max()
+    assert np.abs(wall_stress(logarithm) - wall_stress(stress)).max() < 1e-7 * scale
+    material = Material((MaxwellMode.from_parameters(mu=1.0, tau=1.0),))
+    exact = channel_sigma_xx(logarithm.t, gtau, material)
+    assert np.abs(wall_stress(logarithm) - exact).max() < 2e-4 * np.abs(exact).max()
