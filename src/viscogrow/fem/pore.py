@@ -88,6 +88,7 @@ from scipy.interpolate import BarycentricInterpolator
 
 from viscogrow import compat
 from viscogrow.expressions import Expression
+from viscogrow.fem.conformation import continuation_start
 from viscogrow.fem.problem import BoundaryCondition, FEMProblem
 from viscogrow.fem.stepping import FEMDivergence, solve_fem
 from viscogrow.geometry import channel_mesh
@@ -196,9 +197,9 @@ def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
                  start: tuple | None = None) -> tuple[FEMProblem, PoreSolution]:
     """The steady FEMProblem of the pore and the reduced solution behind its inflow.
 
-    Newton starts from the reduced fields, or from ``start`` = (velocity, stress), the
-    Functions of a converged FEM state on the same ``mesh`` (= :func:`pore_mesh`'s
-    triple; built here if None): the FEM's own continuation in g tau."""
+    Newton starts from the reduced fields, or from ``start`` = (velocity, stress), UFL
+    of a converged FEM state on the same ``mesh`` (= :func:`pore_mesh`'s triple; built
+    here if None): the FEM's own continuation in g tau (stress None: the reduced one)."""
     reduced = reduced or solve_pore(params.reduced)
     if reduced.parameters != replace(params.reduced, points=reduced.parameters.points):
         raise ValueError(f"reduced: a solution for {params.reduced}, got one for "
@@ -224,15 +225,14 @@ def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
     mode = MaxwellMode.from_parameters(tau=params.relaxation_time, eta=params.viscosity)
     steady = params.steady_time * reduced.parameters.time_scale
 
+    def start_velocity(x):
+        return state(x)[0] if start is None else start[0]
+
     def start_stress(x, i):
+        if start is not None and start[1] is not None:
+            return start[1]
         S = state(x)[1]
         return ufl.as_vector([S[0, 0], S[0, 1], S[1, 1]])
-
-    def start_velocity(x):
-        return state(x)[0]
-
-    if start is not None:
-        start_velocity, start_stress = (lambda x: start[0]), (lambda x, i: start[1])
 
     problem = FEMProblem(
         mesh, facet_tags, names, Material((mode,)), Expression.parse(params.growth_rate),
@@ -362,9 +362,11 @@ def continue_pore_fem(params: PoreFEMParameters, branch: list[PoreSolution],
     Returns the results (:func:`solve_pore_fem`) up to the first g tau where both
     starts fail, and that failure's message (None if every g tau converged)."""
     mesh = pore_mesh(params, comm)
-    results, start = [], None
+    results, previous = [], None
     for solution in branch:
         step = replace(params, relaxation_time=solution.parameters.relaxation_time)
+        start = None if previous is None else (previous[0]["velocity"], continuation_start(
+            previous[0]["stress"], previous[1], step.relaxation_time, params.stress_formulation))
         for attempt in ((start, None) if start is not None else (None,)):
             try:
                 result = solve_pore_fem(step, solution, comm, mesh, attempt)
@@ -374,5 +376,5 @@ def continue_pore_fem(params: PoreFEMParameters, branch: list[PoreSolution],
         else:
             return results, failure
         results.append(result)
-        start = (result["velocity"], result["stress"])
+        previous = (result, step.relaxation_time)
     return results, None

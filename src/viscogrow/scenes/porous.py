@@ -62,7 +62,9 @@ class PoreMeshSection(_Base):
     start: Newton's start, ``reduced`` (the reduced fields at the run's g tau) or
     ``continuation`` (the FEM's own continuation from g tau = 0 in steps of
     ``porous.continuation_step``, each started from the previous FEM state: reaches
-    further towards the end of the steady branch, see the README)."""
+    further towards the end of the steady branch, see the README). stress_formulation:
+    the mode's unknowns, ``stress`` or ``log_conformation`` (:mod:`viscogrow.fem.conformation`;
+    the grain cell converges about twice as far in g tau with it)."""
 
     geometry: str = "pore"            # pore | grains (a channel with grains, ``grains:``)
     grains: GrainsSection = Field(default_factory=GrainsSection)
@@ -72,6 +74,7 @@ class PoreMeshSection(_Base):
     mesh_size: PositiveNumber = 0.25
     wall_mesh_size: Optional[PositiveNumber] = None
     start: str = "reduced"
+    stress_formulation: str = "stress"
     xdmf: bool = True
 
 
@@ -110,8 +113,10 @@ def check(config) -> tuple[str, str] | None:
         return "material.tau", "a pore needs a finite viscosity eta = mu tau (tau < .inf)"
     if (config.model or DEFAULT_MODEL) == "fem":
         from ..fem.pore import DRIVES, OUTLETS, STARTS
+        from ..fem.problem import STRESS_FORMULATIONS
 
-        for key, allowed in (("drive", DRIVES), ("outlet", OUTLETS), ("start", STARTS)):
+        for key, allowed in (("drive", DRIVES), ("outlet", OUTLETS), ("start", STARTS),
+                             ("stress_formulation", STRESS_FORMULATIONS)):
             if getattr(section.fem, key) not in allowed:
                 return f"porous.fem.{key}", (f"expected one of {', '.join(allowed)}, "
                                              f"got {getattr(section.fem, key)!r}")
@@ -262,7 +267,8 @@ def _run_fem(config, context: RunContext) -> RunResult:
         relaxation_time=mode.relaxation_time, slip=section.slip,
         growth_rate=config.growth.expression.value(), mean_inflow=section.mean_inflow,
         drive=mesh_section.drive, outlet=mesh_section.outlet, mesh_size=mesh_section.mesh_size,
-        wall_mesh_size=mesh_section.wall_mesh_size, reduced_points=section.points)
+        wall_mesh_size=mesh_section.wall_mesh_size, reduced_points=section.points,
+        stress_formulation=mesh_section.stress_formulation)
     comm = context.comm or MPI.COMM_WORLD
     k0 = summary["k0"]
     if mesh_section.start == "continuation":
@@ -319,7 +325,8 @@ def _grain_cell_parameters(config):
         viscosity=mode.viscosity, relaxation_time=mode.relaxation_time, slip=section.slip,
         growth_rate=config.growth.expression.value(), mean_inflow=section.mean_inflow,
         mesh_size=mesh_section.mesh_size, grain_mesh_size=grains.mesh_size,
-        continuation_step=section.continuation_step)
+        continuation_step=section.continuation_step,
+        stress_formulation=mesh_section.stress_formulation)
 
 
 def _run_grains(config, context: RunContext) -> RunResult:
