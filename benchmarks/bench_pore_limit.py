@@ -15,8 +15,8 @@ of the whole sweep up to the first failure.
 A second table does the same for the bundled grain cells (``porous-grain``,
 ``porous-packing``; :mod:`viscogrow.fem.grain_cell`, continued in g tau with
 bisection) in both stress formulations (``stress``, ``log_conformation``) and two
-grain mesh sizes: the end of each branch, and the drag on grain 0 at g tau = 0.05
-(its convergence with the grain mesh).
+grain mesh sizes: the end of each branch, and the drag on grain 0 at a g tau below
+both ends (its convergence with the grain mesh).
 
     /usr/bin/python3 benchmarks/bench_pore_limit.py [--quick]   # --quick: the coarser meshes only
 """
@@ -39,9 +39,11 @@ from viscogrow.reduced.pore import continue_in_gtau
 GRID = np.round(np.concatenate([np.arange(0.0, 0.4, 0.05), np.arange(0.4, 0.525, 0.01)]), 6)
 POROUS = {"through-flow": dict(drive="through_flow", outlet="developed", length=4.0),
           "dead end": dict(drive="dead_end", outlet="traction_free", length=8.0, mean_inflow=0.0)}
-GRAIN_CELLS = {  # the bundled studies' cells (configs/porous-grain.yaml, porous-packing.yaml)
-    "single grain": (dict(length=4.0, grains=((0.0, 2.0, 0.3),)), 0.05),
-    "packing": (dict(length=6.0, grains=Packing(porosity=0.92, radius=0.25, seed=1)), 0.05)}
+GRAIN_CELLS = {  # the bundled studies' cells (configs/porous-grain.yaml, porous-packing.yaml):
+    # (cell, grain mesh size, g tau of the drag column: below both formulations' ends)
+    "single grain": (dict(length=4.0, grains=((0.0, 2.0, 0.3),)), 0.05, 0.05),
+    "packing": (dict(length=6.0, grains=Packing(porosity=0.92, radius=0.25, seed=1)), 0.05,
+                0.02)}
 
 
 def last_converged(params: PoreFEMParameters, start: str):
@@ -96,19 +98,19 @@ def grain_cell_end(cell: dict, grain_mesh_size: float, formulation: str):
 
 
 def grain_table(quick: bool):
-    print("\ngrain cells, g = 1, no-slip: end of the continuation in g tau, drag at g tau = 0.05")
-    print(f"{'cell':<14}{'formulation':<18}{'h_grain':>9}{'end g tau':>11}{'drag(0.05)':>12}"
-          f"{'wall [s]':>10}")
-    for name, (cell, grain_mesh_size) in GRAIN_CELLS.items():
+    print("\ngrain cells, g = 1, no-slip: end of the continuation in g tau, drag on grain 0")
+    print(f"{'cell':<14}{'formulation':<18}{'h_grain':>9}{'end g tau':>11}{'drag':>10}"
+          f"{'at g tau':>10}{'wall [s]':>10}")
+    for name, (cell, grain_mesh_size, drag_gtau) in GRAIN_CELLS.items():
         for formulation in ("stress", "log_conformation"):
             for size in (grain_mesh_size,) if quick else (grain_mesh_size, grain_mesh_size / 2):
                 end, seconds = grain_cell_end(cell, size, formulation)
                 drag = solve_grain_cell(GrainCellParameters(
-                    half_width=1.0, growth_rate=1.0, relaxation_time=0.05, mesh_size=0.25,
+                    half_width=1.0, growth_rate=1.0, relaxation_time=drag_gtau, mesh_size=0.25,
                     grain_mesh_size=size, continuation_step=0.025,
                     stress_formulation=formulation, **cell))["forces"]["grain_0"][0]
-                print(f"{name:<14}{formulation:<18}{size:>9.4g}{end:>11.4f}{drag:>12.3f}"
-                      f"{seconds:>10.1f}", flush=True)
+                print(f"{name:<14}{formulation:<18}{size:>9.4g}{end:>11.4f}{drag:>10.3f}"
+                      f"{drag_gtau:>10.3g}{seconds:>10.1f}", flush=True)
 
 
 if __name__ == "__main__":

@@ -54,6 +54,9 @@ CORPUS = [
     ("fem-unknown-boundary", "scene: channel\nmodel: fem\nchannel: {boundaries: {wal: {kind: no_slip}}}\n", [], "channel.boundaries.wal: not a boundary"),
     ("fem-bad-kind", "scene: channel\nmodel: fem\nchannel: {boundaries: {top: {kind: sticky}}}\n", [], "expected one of frictionless"),
     ("fem-bad-scheme", "scene: channel\nmodel: fem\nchannel: {fem: {scheme: rk4}}\n", [], "scheme: expected one of euler, bdf2"),
+    ("fem-bad-formulation", "scene: channel\nmodel: fem\nchannel: {fem: {stress_formulation: log}}\n", [], "stress_formulation: expected one of stress, log_conformation"),
+    ("porous-bad-formulation", "scene: porous\nmodel: fem\nporous: {fem: {stress_formulation: log}}\n", [], "porous.fem.stress_formulation: expected one of stress, log_conformation"),
+    ("porous-bad-start", "scene: porous\nmodel: fem\nporous: {fem: {start: cold}}\n", [], "porous.fem.start: expected one of reduced, continuation"),
 ]
 
 
