@@ -51,7 +51,7 @@ def last_converged(params: PoreFEMParameters, start: str):
     branch = [s for s in continue_in_gtau(params.reduced, GRID) if s.converged]
     if start == "continuation":
         results, _ = continue_pore_fem(params, branch)
-        return branch[len(results) - 1].parameters.gtau, results[-1], branch[-1].parameters.gtau
+        return results[-1]["weissenberg"], results[-1], branch[-1].parameters.gtau
     last = (None, None)
     for solution in branch:
         try:

@@ -155,9 +155,7 @@ def test_porous_jet_by_continuation(tmp_path):
     """The fig:jet study, shortened to g tau = 0.0005 and 0.1 (continued from 0 by the FEM
     in steps of 0.025): the velocity grid and the jet strength are written, the growing
     Stokes limit has none (v_y(0, y)/<v_y> <= 1.54 measured, the open end's disturbance
-    of 1.5; bound 1.6) and the FEM branch is stored up to the run's g tau. With a
-    continuation step of 0.5 both starts fail at 0.5: the run fails, keeps the FEM branch
-    (g tau = 0 only) and says where."""
+    of 1.5; bound 1.6) and the FEM branch is stored up to the run's g tau."""
     out, h5 = run(tmp_path, "porous-jet", "--set", "sweep={material.tau: [0.0005, 0.1]}")
     with h5:
         assert h5["runs/0"].attrs["start"] == "continuation"
@@ -167,9 +165,3 @@ def test_porous_jet_by_continuation(tmp_path):
         grid = h5["runs/1/velocity_grid"]
         assert grid["v_y"].shape == (len(grid["y"]), len(grid["x"]))
     assert (out / "jet.png").stat().st_size > 20_000
-    failed = run_cli("run", "porous-jet", "--out", str(tmp_path / "failed"),
-                     "--set", "porous.continuation_step=0.5", "--set", "sweep={material.tau: [0.5]}")
-    assert failed.returncode == 1 and "g tau = 0.5: no converged step" in failed.stderr
-    with h5py.File(tmp_path / "failed" / "results.h5", "r") as result:
-        assert result["runs/0/summary/end_of_fem_branch"][()] == 0.0
-        np.testing.assert_array_equal(result["runs/0/fem_branch/weissenberg"][()], [0.0])

@@ -159,7 +159,8 @@ def test_continuation_reaches_the_jet_where_the_reduced_start_fails():
     state, not the flow at the closed and the open end) fails at g tau = 0.5, the FEM's
     own continuation converges there (``continue_pore_fem``).
 
-    The continuation steps by 0.05 (from the viscous state, 0.1 fails). Where both
+    The continuation steps by 0.05, halved where needed (Debian 13's gmsh mesh needs
+    it near 0.45; from the viscous state, 0.1 fails). Where both
     starts converge they find the same discrete solution (g tau = 0.1: k to 1e-8, the
     Newton tolerance). At g tau = 0.5 the flow leaves the cavity in a jet:
     v_y(0, y)/<v_y> rises from the developed 1.47 to 3.9 at the open end (growing Stokes,
@@ -171,10 +172,23 @@ def test_continuation_reaches_the_jet_where_the_reduced_start_fails():
     with pytest.raises(FEMDivergence):
         solve_pore_fem(replace(params, relaxation_time=0.5), branch[-1])
     results, failure = continue_pore_fem(params, branch)
-    assert failure is None and len(results) == len(branch)
+    assert failure is None and results[-1]["weissenberg"] == 0.5
+    at = {round(result["weissenberg"], 6): result for result in results}
     cold = solve_pore_fem(replace(params, relaxation_time=0.1), branch[2])
     for definition in DEFINITIONS:
-        assert abs(results[2][definition] / cold[definition] - 1) < 1e-8, definition
+        assert abs(at[0.1][definition] / cold[definition] - 1) < 1e-8, definition
     assert results[0]["jet_strength"] < 1.6
     assert results[-1]["jet_strength"] > 3.0
     assert results[-1]["jet_height"] > 6.0  # at the open end, not in the developed middle
+
+
+def test_continuation_without_halvings_stops_and_says_where():
+    """One step from the viscous state to g tau = 0.5 in the dead-end cavity fails from
+    both starts; without halvings the continuation returns the g tau = 0 state and the
+    failure's g tau."""
+    params = PoreFEMParameters(drive="dead_end", outlet="traction_free", length=8.0,
+                               mean_inflow=0.0, mesh_size=0.25)
+    branch = [s for s in continue_in_gtau(params.reduced, [0.0, 0.25, 0.5])]
+    results, failure = continue_pore_fem(params, [branch[0], branch[2]], bisections=0)
+    assert [result["weissenberg"] for result in results] == [0.0]
+    assert failure.startswith("g tau = 0.5: no converged step")

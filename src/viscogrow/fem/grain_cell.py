@@ -26,11 +26,14 @@ converged tau and :class:`GrainCellDivergence` carries it.
 Where it ends, measured (no-slip, W = 1, v0 = 1, g = 1, h = 0.25 inside, 0.05 on the
 grains, the bundled studies): the single grain r = 0.3 at mid-length of l = 4 up to
 g tau = 0.10 (0.116 with 0.025 on the grain); the packing of porosity 0.92 (5 grains
-of r = 0.25, seed 1, l = 6) up to 0.042. Both end where tau gamma_max reaches 6-8,
-gamma_max the largest shear rate at the grains (58 and 190 in the Stokes flow, the
+of r = 0.25, seed 1, l = 6) up to 0.038 (0.050). Both end where tau gamma_max reaches
+6-8, gamma_max the largest shear rate at the grains (58 and 190 in the Stokes flow, the
 packing's in its narrow gaps): the thin stress boundary layers on the grains, the
-high-Weissenberg limit of the DG1 stresses, end the branch, not g tau itself. (The
-empty cell follows the reduced model at g tau = 0.1, tests/test_grain_cell.py.)
+high-Weissenberg limit of the DG1 stresses, end the branch, not g tau itself: the end
+moves with the grain mesh. With ``stress_formulation="log_conformation"``
+(:mod:`viscogrow.fem.conformation`) the branches reach 0.213 (0.225) and 0.063
+(0.075) (benchmarks/bench_pore_limit.py). (The empty cell follows the reduced model
+at g tau = 0.1, tests/test_grain_cell.py.)
 
 Effective permeability. Darcy's law for the cell relates the superficial mean
 velocity <v_y> = Q(y)/(2W) to the gradient of the mean pressure over cross-sections

@@ -346,11 +346,14 @@ def solve_pore_fem(params: PoreFEMParameters, reduced: PoreSolution | None = Non
 
 
 def continue_pore_fem(params: PoreFEMParameters, branch: list[PoreSolution],
-                      comm: MPI.Comm = MPI.COMM_WORLD) -> tuple[list[dict], str | None]:
+                      comm: MPI.Comm = MPI.COMM_WORLD,
+                      bisections: int = 3) -> tuple[list[dict], str | None]:
     """The FEM's own continuation in g tau on one mesh: the pore at each converged
     reduced solution of ``branch`` (increasing g tau at the growth rate of ``params``;
     :func:`viscogrow.reduced.pore.continue_in_gtau`), Newton started from the FEM state
-    at the previous g tau and, if that fails, from the reduced fields.
+    at the previous g tau and, if that fails, from the reduced fields. A step where both
+    fail is halved (a reduced solution at the midpoint, started from the previous one),
+    up to ``bisections`` times in a row.
 
     The reduced fields are the developed state, not the flow near a closed end or a
     free outlet: a poor start for the dead-end cavity (which from the reduced start
@@ -359,22 +362,45 @@ def continue_pore_fem(params: PoreFEMParameters, branch: list[PoreSolution],
     g tau = 0, a large step is better started from the reduced fields.) The inflow
     stays the reduced one.
 
-    Returns the results (:func:`solve_pore_fem`) up to the first g tau where both
-    starts fail, and that failure's message (None if every g tau converged)."""
+    Returns the results (:func:`solve_pore_fem`, each with its ``weissenberg`` g tau),
+    the inserted midpoints included, up to the first g tau where the halvings are used
+    up, and that failure's message (None if the whole branch converged)."""
     mesh = pore_mesh(params, comm)
-    results, previous = [], None
-    for solution in branch:
+    results, previous, pending, halvings = [], None, list(branch), 0
+    while pending:
+        solution = pending[0]
         step = replace(params, relaxation_time=solution.parameters.relaxation_time)
-        start = None if previous is None else (previous[0]["velocity"], continuation_start(
-            previous[0]["stress"], previous[1], step.relaxation_time, params.stress_formulation))
-        for attempt in ((start, None) if start is not None else (None,)):
-            try:
-                result = solve_pore_fem(step, solution, comm, mesh, attempt)
-                break
-            except FEMDivergence as error:
-                failure = f"g tau = {solution.parameters.gtau:g}: {error}"
-        else:
-            return results, failure
+        result, failure = _solve_continued(step, solution, comm, mesh, previous)
+        if result is None:
+            if previous is None or halvings == bisections:
+                return results, failure
+            last = previous[1]
+            middle = solve_pore(replace(last.parameters, relaxation_time=(
+                last.parameters.relaxation_time + step.relaxation_time) / 2), last)
+            if not middle.converged:
+                return results, failure
+            pending.insert(0, middle)
+            halvings += 1
+            continue
+        pending.pop(0)
+        result["weissenberg"] = solution.parameters.gtau
         results.append(result)
-        previous = (result, step.relaxation_time)
+        previous, halvings = (result, solution), 0
     return results, None
+
+
+def _solve_continued(params: PoreFEMParameters, solution: PoreSolution, comm, mesh, previous):
+    """(result, None) from the previous FEM state's start or the reduced one, else
+    (None, the failure)."""
+    starts = [None]
+    if previous is not None:
+        result, reduced = previous
+        starts.insert(0, (result["velocity"], continuation_start(
+            result["stress"], reduced.parameters.relaxation_time, params.relaxation_time,
+            params.stress_formulation)))
+    for start in starts:
+        try:
+            return solve_pore_fem(params, solution, comm, mesh, start), None
+        except FEMDivergence as error:
+            failure = f"g tau = {solution.parameters.gtau:g}: {error}"
+    return None, failure

@@ -273,7 +273,7 @@ def _run_fem(config, context: RunContext) -> RunResult:
     k0 = summary["k0"]
     if mesh_section.start == "continuation":
         results, failure = continue_pore_fem(parameters, branch, comm)
-        reached = [solution.parameters.gtau for solution in branch[:len(results)]]
+        reached = [result["weissenberg"] for result in results]
         groups["fem_branch"] = {"weissenberg": np.array(reached),
                                 "k_ratio": np.array([r["k_multiplier"] / k0 for r in results]),
                                 "k_ratio_stress": np.array([r["k_stress"] / k0 for r in results])}
