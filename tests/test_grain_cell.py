@@ -9,7 +9,7 @@ import pytest
 
 from conftest import run_cli
 from test_cli_errors import _check_one_line_error
-from viscogrow.fem.grain_cell import GrainCellParameters, solve_grain_cell
+from viscogrow.fem.grain_cell import GrainCellDivergence, GrainCellParameters, solve_grain_cell
 from viscogrow.reduced.pore import PoreParameters, solve_pore
 
 # Hulsen, Fattal & Kupferman, J. Non-Newt. Fluid Mech. 127 (2005) 27 (Alves, Pinho &
@@ -139,3 +139,24 @@ def test_bad_grains_key_exits_2_with_one_line(tmp_path, case, section, expected)
     result = run_cli("run", str(study), "--out", str(out))
     _check_one_line_error(result, expected)
     assert not out.exists()
+
+
+def test_log_conformation_continues_the_single_grain_past_the_stress_formulation():
+    """The bundled single grain at g tau = 0.15, continued in steps of 0.05: the stress
+    formulation's branch ends first (measured 0.100 on this mesh, 0.116 on a finer one:
+    the grain's stress boundary layers), log-conformation converges (its end: 0.213).
+    Bounds: the stress branch ends below 0.13, log-conformation reaches 0.15, and their
+    k_cell agree at g tau = 0.05 within their discretisation difference (measured 7e-4
+    of k_cell; bound 5e-3)."""
+    cell = dict(half_width=1.0, length=4.0, grains=((0.0, 2.0, 0.3),), growth_rate=1.0,
+                mesh_size=0.25, grain_mesh_size=0.05, continuation_step=0.05)
+    with pytest.raises(GrainCellDivergence) as stopped:
+        solve_grain_cell(GrainCellParameters(relaxation_time=0.15, **cell))
+    assert stopped.value.branch["relaxation_time"][-1] < 0.13
+    log = solve_grain_cell(GrainCellParameters(relaxation_time=0.15,
+                                               stress_formulation="log_conformation", **cell))
+    assert log["branch"]["relaxation_time"][-1] == pytest.approx(0.15)
+    k = {formulation: solve_grain_cell(GrainCellParameters(
+        relaxation_time=0.05, stress_formulation=formulation, **cell))["k_cell"]
+        for formulation in ("stress", "log_conformation")}
+    assert abs(k["log_conformation"] / k["stress"] - 1) < 5e-3
