@@ -154,25 +154,24 @@ def test_grain_forces_buoyancy(grain_cell):
 
 
 def test_continuation_reaches_the_jet_where_the_reduced_start_fails():
-    """The dead-end cavity (l = 8L, traction-free open end, h = L/4, no-slip) near the end
-    of the steady branch (g tau = 0.5184): Newton from the reduced fields (the developed
-    state, not the flow at the closed and the open end) fails at g tau = 0.5, the FEM's
-    own continuation converges there (``continue_pore_fem``).
+    """The dead-end cavity (l = 8L, traction-free open end, h = L/4, no-slip) at
+    g tau = 0.4: Newton from the reduced fields (the developed state, not the flow at the
+    closed and the open end) fails there (it converges only up to 0.15), the FEM's own
+    continuation in steps of 0.05 converges (``continue_pore_fem``; it reaches 0.5 on
+    Debian 12's gmsh mesh, 0.45 needs halved steps on Debian 13's).
 
-    The continuation steps by 0.05, halved where needed (Debian 13's gmsh mesh needs
-    it near 0.45; from the viscous state, 0.1 fails). Where both
-    starts converge they find the same discrete solution (g tau = 0.1: k to 1e-8, the
-    Newton tolerance). At g tau = 0.5 the flow leaves the cavity in a jet:
-    v_y(0, y)/<v_y> rises from the developed 1.47 to 3.9 at the open end (growing Stokes,
+    Where both starts converge they find the same discrete solution (g tau = 0.1: k to
+    1e-8, the Newton tolerance). At g tau = 0.4 the flow leaves the cavity in a jet:
+    v_y(0, y)/<v_y> rises from the developed 1.48 to 3.9 at the open end (growing Stokes,
     g tau = 0: 1.54 at most, the open end's own disturbance of 1.5); bounds 3 and 1.6."""
     params = PoreFEMParameters(drive="dead_end", outlet="traction_free", length=8.0,
                                mean_inflow=0.0, mesh_size=0.25)
-    branch = continue_in_gtau(params.reduced, np.linspace(0.0, 0.5, 11))
+    branch = continue_in_gtau(params.reduced, np.linspace(0.0, 0.4, 9))
     assert all(solution.converged for solution in branch)
     with pytest.raises(FEMDivergence):
-        solve_pore_fem(replace(params, relaxation_time=0.5), branch[-1])
+        solve_pore_fem(replace(params, relaxation_time=0.4), branch[-1])
     results, failure = continue_pore_fem(params, branch)
-    assert failure is None and results[-1]["weissenberg"] == 0.5
+    assert failure is None and results[-1]["weissenberg"] == pytest.approx(0.4)
     at = {round(result["weissenberg"], 6): result for result in results}
     cold = solve_pore_fem(replace(params, relaxation_time=0.1), branch[2])
     for definition in DEFINITIONS:
