@@ -25,6 +25,7 @@ from typing import Annotated, Optional
 
 import numpy as np
 from pydantic import Field
+from scipy.integrate import simpson
 
 from ..config import NonNegativeNumber, Number, PositiveNumber, Section as _Base
 from ..outputs import RunContext, RunResult, finish_legend, new_figure, save_figure
@@ -477,9 +478,11 @@ def figures(study, runs, folder) -> None:
 def jet_figure(fields: list[tuple[float, float, dict]], path) -> None:
     """The paper's fig:jet style: colour |v|, arrows its direction, one panel per
     (g tau, jet strength, velocity grid), the highest g tau first (the paper: g tau =
-    0.5 left, 5e-4 right)."""
+    0.5 left, 5e-4 right); a last panel has v_y(x)/<v_y> across the row of each jet."""
+    from ..fem.pore import jet_strength
+
     fields = sorted(fields, key=lambda item: -item[0])
-    fig, axes = new_figure(len(fields), width=2.6, height=4.2)
+    fig, axes = new_figure(len(fields) + 1, width=2.6, height=4.2)
     for ax, (gtau, jet, grid) in zip(axes, fields):
         speed = np.hypot(grid["v_x"], grid["v_y"])
         image = ax.pcolormesh(grid["x"], grid["y"], speed, shading="gouraud", cmap="viridis")
@@ -493,7 +496,13 @@ def jet_figure(fields: list[tuple[float, float, dict]], path) -> None:
                aspect="equal", xticks=[grid["x"][0], 0.0, grid["x"][-1]])
         ax.set_xticklabels([f"{grid['x'][0]:.3g}", "0", f"{grid['x'][-1]:.3g}"])
         fig.colorbar(image, ax=ax, shrink=0.8, label="|v|")
+        row = int(np.argmin(np.abs(grid["y"] - jet_strength(grid)[1])))
+        v_y = grid["v_y"][row]
+        axes[-1].plot(grid["x"], v_y / (simpson(v_y, x=grid["x"]) / np.ptp(grid["x"])),
+                      label=f"gτ = {gtau:g}, y = {grid['y'][row]:.3g}")
     axes[0].set_ylabel("y")
+    axes[-1].set(xlabel="x", ylabel="v_y / <v_y>", title="across the jet")
+    finish_legend(axes[-1])
     save_figure(fig, path)
 
 
