@@ -70,7 +70,9 @@ reduced values to 3e-4.
 The jet is an end effect: in the dead-end cavity (l = 8L, traction-free open end)
 the midline speed rises towards the open end, where the midline strand's axial
 tension must vanish, to v_y(0, y)/<v_y> = 3.9 at g tau = 0.5 (1.54 for growing
-Stokes), the "fast lane" of the SI's fig:jet (:func:`jet_strength`). From the
+Stokes), the "fast lane" of the SI's fig:jet (:func:`jet_strength`): its peak moves by
+a few percent under refinement (3.80, 3.94 at g tau = 0.3 on L/4, L/8) while it narrows
+below the grid's 0.1L, the strand meeting the free end being a singular point. From the
 reduced fields Newton converges there only up to g tau = 0.15 (they are the
 developed state, not the flow at the ends); :func:`continue_pore_fem` reaches 0.5.
 """
