@@ -78,6 +78,14 @@ class MaxwellMode:
         return growth_rate * self.relaxation_time
 
 
+def growth_time_scale(growth_rate: float, relaxation_time: float) -> float:
+    """The natural unit of time of a growing Maxwell fluid: 1/g, else tau, else 1 (a
+    non-growing viscous fluid); the steady solvers measure their time in it."""
+    if growth_rate > 0:
+        return 1.0 / growth_rate
+    return relaxation_time if relaxation_time > 0 else 1.0
+
+
 @dataclass(frozen=True)
 class Material:
     """A sum of Maxwell modes, plus an optional Newtonian solvent viscosity."""

@@ -87,7 +87,7 @@ from viscogrow.fem.pore import WINDOW_QUADRATURE_DEGREE, domain_integral
 from viscogrow.fem.problem import BoundaryCondition, FEMProblem
 from viscogrow.fem.stepping import FEMDivergence, solve_fem
 from viscogrow.geometry.grains import grain_forces, grains_mesh, porosity, random_grains
-from viscogrow.material import Material, MaxwellMode
+from viscogrow.material import Material, MaxwellMode, growth_time_scale
 from viscogrow.reference import darcy_permeability
 
 
@@ -160,9 +160,7 @@ class GrainCellParameters:
 
     @property
     def time_scale(self) -> float:
-        if self.growth_rate > 0:
-            return 1.0 / self.growth_rate
-        return self.relaxation_time if self.relaxation_time > 0 else 1.0
+        return growth_time_scale(self.growth_rate, self.relaxation_time)
 
 
 class GrainCellDivergence(RuntimeError):

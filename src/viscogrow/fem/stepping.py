@@ -57,8 +57,11 @@ def _log_conformation_moduli(problem: FEMProblem) -> list[float | None] | None:
     """mu = c/a of each mode whose unknowns are its log-conformation (None: its stress)."""
     if problem.stress_formulation != "log_conformation":
         return None
-    return [None if mode.is_viscous else mode.constitutive_coefficients()[2]
-            / mode.constitutive_coefficients()[0] for mode in problem.material.modes]
+    moduli = []
+    for mode in problem.material.modes:
+        a, _, c = mode.constitutive_coefficients()
+        moduli.append(None if mode.is_viscous else c / a)
+    return moduli
 
 
 def _assign_initial_state(problem: FEMProblem, W, w: fem.Function) -> None:

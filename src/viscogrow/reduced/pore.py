@@ -70,7 +70,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import BarycentricInterpolator
 
-from ..material import MaxwellMode
+from ..material import MaxwellMode, growth_time_scale
 from ..reference import darcy_permeability
 
 def ansatz_residuals(values, slopes, growth_rate, relaxation_time, viscosity, darcy_constant):
@@ -132,10 +132,8 @@ class PoreParameters:
 
     @property
     def time_scale(self) -> float:
-        """The solver's unit of time: 1/g, else tau, else 1 (a non-growing viscous fluid)."""
-        if self.growth_rate > 0:
-            return 1.0 / self.growth_rate
-        return self.relaxation_time if self.relaxation_time > 0 else 1.0
+        """The solver's unit of time (:func:`viscogrow.material.growth_time_scale`)."""
+        return growth_time_scale(self.growth_rate, self.relaxation_time)
 
 
 @dataclass(frozen=True)

@@ -469,21 +469,19 @@ def figures(study, runs, folder) -> None:
     finish_legend(ratio)
     save_figure(fig, folder / "permeability.png")
     fields = [(result.summary["weissenberg"], result.summary["jet_strength"],
-               result.groups["velocity_grid"])
+               result.summary["jet_height"], result.groups["velocity_grid"])
               for _, result in runs if "velocity_grid" in result.groups]
     if fields:
         jet_figure(fields, folder / "jet.png")
 
 
-def jet_figure(fields: list[tuple[float, float, dict]], path) -> None:
+def jet_figure(fields: list[tuple[float, float, float, dict]], path) -> None:
     """The paper's fig:jet style: colour |v|, arrows its direction, one panel per
-    (g tau, jet strength, velocity grid), the highest g tau first (the paper: g tau =
-    0.5 left, 5e-4 right); a last panel has v_y(x)/<v_y> across the row of each jet."""
-    from ..fem.pore import jet_strength
-
+    (g tau, jet strength, jet height, velocity grid), the highest g tau first (the paper:
+    g tau = 0.5 left, 5e-4 right); a last panel has v_y(x)/<v_y> across each jet."""
     fields = sorted(fields, key=lambda item: -item[0])
     fig, axes = new_figure(len(fields) + 1, width=2.6, height=4.2)
-    for ax, (gtau, jet, grid) in zip(axes, fields):
+    for ax, (gtau, jet, height, grid) in zip(axes, fields):
         speed = np.hypot(grid["v_x"], grid["v_y"])
         image = ax.pcolormesh(grid["x"], grid["y"], speed, shading="gouraud", cmap="viridis")
         every = (slice(None, None, 4), slice(2, None, 4))
@@ -496,7 +494,7 @@ def jet_figure(fields: list[tuple[float, float, dict]], path) -> None:
                aspect="equal", xticks=[grid["x"][0], 0.0, grid["x"][-1]])
         ax.set_xticklabels([f"{grid['x'][0]:.3g}", "0", f"{grid['x'][-1]:.3g}"])
         fig.colorbar(image, ax=ax, shrink=0.8, label="|v|")
-        row = int(np.argmin(np.abs(grid["y"] - jet_strength(grid)[1])))
+        row = int(np.argmin(np.abs(grid["y"] - height)))
         v_y = grid["v_y"][row]
         axes[-1].plot(grid["x"], v_y / (simpson(v_y, x=grid["x"]) / np.ptp(grid["x"])),
                       label=f"gτ = {gtau:g}, y = {grid['y'][row]:.3g}")
