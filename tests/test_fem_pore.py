@@ -17,6 +17,7 @@ import pytest
 import ufl
 from dolfinx import fem
 from mpi4py import MPI
+from petsc4py import PETSc
 
 from viscogrow import compat
 from viscogrow.fem import FEMDivergence
@@ -170,6 +171,8 @@ def test_continuation_reaches_the_jet_where_the_reduced_start_fails():
     assert all(solution.converged for solution in branch)
     with pytest.raises(FEMDivergence):
         solve_pore_fem(replace(params, relaxation_time=0.4), branch[-1])
+    # the failed solver freed its PETSc options (the database holds 512 at most)
+    assert not [key for key in PETSc.Options().getAll() if key.startswith("viscogrow_")]
     results, failure = continue_pore_fem(params, branch)
     assert failure is None and results[-1]["weissenberg"] == pytest.approx(0.4)
     at = {round(result["weissenberg"], 6): result for result in results}

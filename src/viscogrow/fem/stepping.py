@@ -234,94 +234,98 @@ def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = No
             velocity=velocity, pressure=pressure, stresses=stresses, solution=w,
             restarted_at=restarted_at)
 
-    times, records, failures = [], [], []
-    restarted_at = None
-    t, dt, previous_dt, step = 0.0, problem.dt, None, 0
-    if problem.restart_from is not None:
-        state = read_checkpoint(problem.restart_from, mesh.comm)
-        for function, values in zip((w, w_old, w_older), state["arrays"]):
-            function.x.array[:] = values
-        stress_levels.history = state["stress_history"]
-        times, records = state["times"], state["records"]
-        t, dt, previous_dt, step = state["t"], state["dt"], state["previous_dt"], state["step"]
-        restarted_at = t
-    end = problem.end_time
-    while t < end * (1 - 1e-12):
-        dt = min(dt, end - t)
-        if end - t - dt < 1e-9 * dt:
-            dt = end - t
-        before = w_old.x.array.copy()
-        try:
-            if problem.scheme == "euler":
-                newton_iterations, ksp_iterations = advance(t + dt, dt, None)
-            elif previous_dt is None:
-                newton_iterations, ksp_iterations = richardson_euler(t + dt, dt)
-            else:
-                newton_iterations, ksp_iterations = advance(t + dt, dt, previous_dt)
-            if not mesh.comm.allreduce(bool(np.all(np.isfinite(w.x.array))), op=MPI.LAND):
-                raise FloatingPointError("NaN or Inf in the solution")
-        except (RuntimeError, FloatingPointError) as error:  # petsc4py's Error is a RuntimeError
-            w_old.x.array[:] = before
-            w.x.array[:] = before
-            failures.append(f"t = {t + dt:.6g}, dt = {dt:.3g}: {solver.failure(error)}")
-            if len(failures) > problem.max_step_cuts or dt / 2 < problem.min_dt:
-                raise FEMDivergence(
-                    f"no converged step from t = {t:.6g} after {len(failures) - 1} step cuts "
-                    f"({'; '.join(failures)})", result(times, records)) from None
-            dt /= 2
-            continue
-        failures.clear()
-
-        next_dt = dt
-        if problem.adaptive and previous_dt is not None:
-            error = stress_levels.error(w.x.array, w_old.x.array, w_older.x.array,
-                                        dt / previous_dt, problem.time_tolerance)
-            factor = min(2.0, max(0.2, 0.9 / math.sqrt(error))) if error > 0 else 2.0
-            if error > 1.0 and dt * factor >= problem.min_dt:
-                w.x.array[:] = w_old.x.array
-                dt *= factor
+    # a diverged run must still free its solver: its PETSc options would otherwise stay in
+    # the global database (512 entries at most), which a long continuation fills
+    try:
+        times, records, failures = [], [], []
+        restarted_at = None
+        t, dt, previous_dt, step = 0.0, problem.dt, None, 0
+        if problem.restart_from is not None:
+            state = read_checkpoint(problem.restart_from, mesh.comm)
+            for function, values in zip((w, w_old, w_older), state["arrays"]):
+                function.x.array[:] = values
+            stress_levels.history = state["stress_history"]
+            times, records = state["times"], state["records"]
+            t, dt, previous_dt, step = state["t"], state["dt"], state["previous_dt"], state["step"]
+            restarted_at = t
+        end = problem.end_time
+        while t < end * (1 - 1e-12):
+            dt = min(dt, end - t)
+            if end - t - dt < 1e-9 * dt:
+                dt = end - t
+            before = w_old.x.array.copy()
+            try:
+                if problem.scheme == "euler":
+                    newton_iterations, ksp_iterations = advance(t + dt, dt, None)
+                elif previous_dt is None:
+                    newton_iterations, ksp_iterations = richardson_euler(t + dt, dt)
+                else:
+                    newton_iterations, ksp_iterations = advance(t + dt, dt, previous_dt)
+                if not mesh.comm.allreduce(bool(np.all(np.isfinite(w.x.array))), op=MPI.LAND):
+                    raise FloatingPointError("NaN or Inf in the solution")
+            except (RuntimeError, FloatingPointError) as error:  # PETSc.Error is a RuntimeError
+                w_old.x.array[:] = before
+                w.x.array[:] = before
+                failures.append(f"t = {t + dt:.6g}, dt = {dt:.3g}: {solver.failure(error)}")
+                if len(failures) > problem.max_step_cuts or dt / 2 < problem.min_dt:
+                    raise FEMDivergence(
+                        f"no converged step from t = {t:.6g} after {len(failures) - 1} step cuts "
+                        f"({'; '.join(failures)})", result(times, records)) from None
+                dt /= 2
                 continue
-            next_dt = min(max(dt * factor, problem.min_dt), problem.max_dt)
+            failures.clear()
 
-        step += 1
-        t += dt
-        stress_levels.history = max(stress_levels.history, stress_levels.max_abs(w.x.array))
-        w_older.x.array[:] = w_old.x.array
-        w_old.x.array[:] = w.x.array
-        previous_dt, dt = dt, next_dt
+            next_dt = dt
+            if problem.adaptive and previous_dt is not None:
+                error = stress_levels.error(w.x.array, w_old.x.array, w_older.x.array,
+                                            dt / previous_dt, problem.time_tolerance)
+                factor = min(2.0, max(0.2, 0.9 / math.sqrt(error))) if error > 0 else 2.0
+                if error > 1.0 and dt * factor >= problem.min_dt:
+                    w.x.array[:] = w_old.x.array
+                    dt *= factor
+                    continue
+                next_dt = min(max(dt * factor, problem.min_dt), problem.max_dt)
 
-        values = diagnostics.integrals()
-        if problem.probes:
-            _, pressure, *stresses = fields.extract(w)
-            values.update(diagnostics.probes(pressure, stresses))
-        values.update(newton_iterations=newton_iterations, ksp_iterations=ksp_iterations,
-                      dt=previous_dt)
-        times.append(t)
-        records.append(values)
-        if problem.checkpoint_path and problem.checkpoint_every \
-                and step % problem.checkpoint_every == 0:
-            write_checkpoint(problem.checkpoint_path, mesh.comm, {
-                "arrays": [f.x.array.copy() for f in (w, w_old, w_older)],
-                "stress_history": stress_levels.history, "times": times, "records": records,
-                "t": t, "dt": dt, "previous_dt": previous_dt, "step": step})
+            step += 1
+            t += dt
+            stress_levels.history = max(stress_levels.history, stress_levels.max_abs(w.x.array))
+            w_older.x.array[:] = w_old.x.array
+            w_old.x.array[:] = w.x.array
+            previous_dt, dt = dt, next_dt
 
-        finished = t >= end * (1 - 1e-12)
+            values = diagnostics.integrals()
+            if problem.probes:
+                _, pressure, *stresses = fields.extract(w)
+                values.update(diagnostics.probes(pressure, stresses))
+            values.update(newton_iterations=newton_iterations, ksp_iterations=ksp_iterations,
+                          dt=previous_dt)
+            times.append(t)
+            records.append(values)
+            if problem.checkpoint_path and problem.checkpoint_every \
+                    and step % problem.checkpoint_every == 0:
+                write_checkpoint(problem.checkpoint_path, mesh.comm, {
+                    "arrays": [f.x.array.copy() for f in (w, w_old, w_older)],
+                    "stress_history": stress_levels.history, "times": times, "records": records,
+                    "t": t, "dt": dt, "previous_dt": previous_dt, "step": step})
+
+            finished = t >= end * (1 - 1e-12)
+            if writer is not None:
+                due = (step == 1 or finished if not (problem.xdmf_every or pending_xdmf)
+                       else bool(problem.xdmf_every) and step % problem.xdmf_every == 0)
+                while pending_xdmf and pending_xdmf[0] <= t * (1 + 1e-12):
+                    pending_xdmf.pop(0)
+                    due = True
+                if due:
+                    writer.write(t, *fields.extract(w))
+            if progress is not None:
+                progress(t)
+            if on_step is not None:
+                on_step(step, t, values)
+
+    finally:
         if writer is not None:
-            due = (step == 1 or finished if not (problem.xdmf_every or pending_xdmf)
-                   else bool(problem.xdmf_every) and step % problem.xdmf_every == 0)
-            while pending_xdmf and pending_xdmf[0] <= t * (1 + 1e-12):
-                pending_xdmf.pop(0)
-                due = True
-            if due:
-                writer.write(t, *fields.extract(w))
-        if progress is not None:
-            progress(t)
-        if on_step is not None:
-            on_step(step, t, values)
-
-    if writer is not None:
-        writer.close()
-    solver.destroy()
+            writer.close()
+        solver.destroy()
     if problem.checkpoint_path and problem.checkpoint_every:  # finished: nothing to resume
         _checkpoint_file(problem.checkpoint_path, mesh.comm).unlink(missing_ok=True)
     return result(times, records)
