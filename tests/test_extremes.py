@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from viscogrow.config import load_study
-from viscogrow.outputs import RunContext
+from viscogrow.study import load_study
+from viscogrow.runs import RunContext
 
 GTAU = [0.0, 1e-4, 1e-2, 1.0, 1e2, 1e4, math.inf]
 G = 1.0  # growth rate: g tau = tau
@@ -90,7 +90,7 @@ def test_beam_full(tmp_path, gtau):
 
 
 def test_beam_rejects_the_viscous_end_with_a_clear_error(tmp_path):
-    from viscogrow.config import ConfigError
+    from viscogrow.schema import ConfigError
 
     with pytest.raises(ConfigError, match="material.tau: the full beam needs tau > 0"):
         run_scene(tmp_path, f"scene: beam\nmaterial: {material(0.0)}\ngrowth: {{rate: {G}}}\n")

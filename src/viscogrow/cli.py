@@ -18,7 +18,8 @@ from importlib import resources
 from pathlib import Path
 
 from . import __version__
-from .config import ConfigError, load_study
+from .schema import ConfigError
+from .study import load_study
 
 DEFAULT_STUDY = "channel"
 EXIT_BAD_INPUT = 2
@@ -97,9 +98,9 @@ def _list() -> None:
 
 def _info() -> None:
     from .compat import library_versions
-    from .study import _world
+    from .runner import world_communicator
 
-    world = _world()
+    world = world_communicator()
     print(f"viscogrow {__version__}")
     for name, version in library_versions().items():
         print(f"{name:<10} {version}")
@@ -139,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
         elif args.command == "converge":
             _converge(args)
         else:
-            from .study import run_study
+            from .runner import run_study
 
             study = load_study(_resolve(args.config), args.set)
             if args.jobs < 1:

@@ -27,8 +27,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import ConfigError, load_study, read_value
-from .outputs import RunContext, new_figure, save_figure
+from .config import read_value
+from .figures import new_figure, save_figure
+from .runs import RunContext
+from .schema import ConfigError
+from .study import load_study
 
 COLUMNS = ("value", "headline", "reference", "error", "order", "wall_time", "dofs", "iterations")
 

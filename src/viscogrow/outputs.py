@@ -1,4 +1,4 @@
-"""Run results and the HDF5 file that holds them (h5py).
+"""The HDF5 file of a study's results (h5py) and its CSV summary.
 
 Layout of ``results.h5`` (also in the README)::
 
@@ -21,45 +21,13 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import h5py
 import numpy as np
 
-STATUS_INCOMPLETE, STATUS_COMPLETE, STATUS_FAILED = "incomplete", "complete", "failed"
-
-
-@dataclass
-class RunResult:
-    """What a scene returns: time series, scalars and scene-specific groups of arrays."""
-
-    timeseries: dict[str, np.ndarray] = field(default_factory=dict)  # includes "t"
-    summary: dict[str, Any] = field(default_factory=dict)
-    groups: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
-    attrs: dict[str, Any] = field(default_factory=dict)
-    status: str = STATUS_COMPLETE
-
-
-@dataclass
-class RunContext:
-    """What a scene's ``run`` gets besides its config."""
-
-    progress: Callable[[float], None]  # fraction of the run done, 0..1
-    comm: Any  # the run's MPI communicator (None without MPI)
-    folder: Path  # the study's output folder, for field files (XDMF)
-    name: str = "run"  # file stem for this run's own files: "run" or "run<k>" in a sweep
-    resume: bool = False  # continue from this run's checkpoint, if it left one
-
-
-class SceneFailure(RuntimeError):
-    """A run that could not finish (a solver that cannot converge, NaN). It carries
-    what the run had computed up to its last good step; the sweep goes on."""
-
-    def __init__(self, message: str, partial: RunResult | None = None):
-        super().__init__(message)
-        self.partial = partial
+from .runs import STATUS_COMPLETE, STATUS_INCOMPLETE, RunResult
 
 
 def _write_run(group: h5py.Group, result: RunResult) -> None:
@@ -198,49 +166,3 @@ def write_summary_csv(path: Path, runs: list[tuple[dict, RunResult]]) -> None:
         for row in zip(*table.values()):
             writer.writerow([f"{value:.12g}" if isinstance(value, (float, np.floating))
                              else value for value in row])
-
-
-def read_timeseries(path: Path, run: int | None = None) -> dict[str, np.ndarray]:
-    """The time series of a single run (``run=None``) or of ``/runs/<run>``."""
-    with h5py.File(path, "r") as h5:
-        group = h5 if run is None else h5["runs"][str(run)]
-        return {name: data[()] for name, data in group["timeseries"].items()}
-
-
-def new_figure(columns: int = 1, rows: int = 1, width: float = 5.0, height: float = 3.6):
-    """A Matplotlib figure on the file-only Agg backend (no display needed)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(rows, columns, figsize=(width * columns, height * rows),
-                             squeeze=False, constrained_layout=True)
-    return fig, axes.ravel()
-
-
-def save_figure(fig, path: Path) -> Path:
-    import matplotlib.pyplot as plt
-
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
-
-
-def weissenberg_label(swept: dict, config) -> str:
-    """Legend text for a run: its g tau (single mode) or its swept values."""
-    mode = config.material.to_material().modes[0]
-    growth = config.growth.expression
-    if growth.is_constant and len(config.material.to_material().modes) == 1:
-        return f"gτ = {mode.weissenberg(growth.value()):g}"
-    return ", ".join(f"{k}={v}" for k, v in swept.items()) or "run"
-
-
-def finish_legend(axes, limit: int = 17) -> None:
-    """A legend when it stays readable (at most ``limit`` entries, e.g. a 17-point g tau sweep), else a count."""
-    handles, labels = axes.get_legend_handles_labels()
-    if len(labels) <= limit:
-        if labels:
-            axes.legend(fontsize=7)
-    else:
-        axes.text(0.02, 0.98, f"{len(labels)} runs", transform=axes.transAxes, va="top", fontsize=7)

@@ -1,301 +1,150 @@
-"""Run a validated study: output folder, provenance, the runs of a sweep, figures.
+"""A study: the runs that a study file asks for.
 
-Data flows one way: config -> scene (geometry, model, solver) -> outputs. This
-module owns the folder and the order of events:
+A study is one validated config per run: without ``sweep:`` a single run; with
+it one run per swept value, the values given as lists or ranges and combined as
+a ``grid`` (product, the default) or ``zip``::
 
-1. resolve the output folder; refuse an existing ``results.h5`` unless
-   ``overwrite`` (nothing is touched before this check passes);
-2. write ``config.yaml`` (the resolved study) and an ``incomplete`` snapshot;
-3. run each point of the sweep, snapshotting ``results.h5`` after each one;
-4. draw the figures and mark the file ``complete`` (or ``failed``).
+    sweep:
+      growth.rate: [0.1, 0.5, 0.9]            # or {start: 0.1, stop: 10, num: 9, log: true}
+      combine: grid
 
-Under MPI the ranks form groups of ``ranks_per_run`` (a communicator split)
-and the groups share out the runs: by default one rank per run for scenes
-without a mesh, all ranks on each run for mesh models. Without MPI, ``jobs > 1``
-spreads the runs of a mesh-free sweep over that many worker processes.
-Rank 0 (the parent process) alone writes.
+Each run's mapping is the file's with the swept keys assigned, validated on its
+own (a swept value that breaks a rule is reported with its sweep point).
+:func:`load_study` reads, overrides, expands and validates; it never writes.
+Running a study is :mod:`viscogrow.runner`.
 """
 from __future__ import annotations
 
-import os
-import platform
-import socket
-import subprocess
-import sys
-import time
-import traceback
-from dataclasses import dataclass
+import itertools
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
-from . import __version__
-from .config import ConfigError, Study
-from .outputs import (STATUS_COMPLETE, STATUS_FAILED, STATUS_INCOMPLETE, ResultsFile,
-                      RunContext, RunResult, SceneFailure, new_figure, read_finished_runs,
-                      save_figure, write_summary_csv)
-from .progress import Progress
+import numpy as np
+import yaml
 
-RESULTS_NAME, CONFIG_NAME, SUMMARY_CSV = "results.h5", "config.yaml", "summary.csv"
+from .config import assign, load_yaml, parse_assignment, validate
+from .scenes import SCENES
+from .schema import ConfigError
 
 
 @dataclass
-class Outcome:
-    out_dir: Path
-    failures: list[str]
+class Run:
+    """One run of a study: its resolved config and the swept values that made it."""
+
+    config: Any
+    swept: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class Study:
+    source: str
+    config: Any  # the validated top-level model (the sweep's base values)
+    runs: list[Run]
+    raw: dict  # the resolved input mapping, for the provenance copy
+    overrides: tuple[str, ...] = ()  # the --set assignments, to rebuild the study elsewhere
 
     @property
-    def exit_code(self) -> int:
-        return 1 if self.failures else 0
+    def scene(self):
+        return SCENES[self.config.scene]
+
+    @property
+    def model(self) -> str:
+        return self.config.model or self.scene.default_model
+
+    @property
+    def swept_keys(self) -> list[str]:
+        return list(self.runs[0].swept) if self.runs and self.runs[0].swept else []
+
+    def resolved_yaml(self) -> str:
+        data = self.config.model_dump(exclude_none=True)
+        data["model"] = self.model
+        return yaml.safe_dump(data, sort_keys=False)
 
 
-def _world():
-    try:
-        from mpi4py import MPI
-    except ImportError:  # serial use without MPI installed
-        return None
-    return MPI.COMM_WORLD
 
-
-def output_folder(study: Study, out: str | None, overwrite: bool, resume: bool = False) -> Path:
-    """The run's folder; ConfigError if it holds results and neither ``overwrite`` nor
-    ``resume`` is set, if ``resume`` finds nothing to resume, or if it cannot be
-    created. Only creates the folder (when missing)."""
-    folder = Path(out or study.config.output.dir or f"results/{study.config.scene}")
-    key = "--out" if out else "output.dir"
-    results = folder / RESULTS_NAME
-    if resume:
-        if not results.exists():
-            raise ConfigError(study.source, "--resume", f"no {results} to resume")
-        previous = (folder / CONFIG_NAME).read_text() if (folder / CONFIG_NAME).exists() else ""
-        if previous.splitlines()[1:] != _config_text(study).splitlines()[1:]:
-            raise ConfigError(study.source, "--resume", f"the study differs from the one in "
-                              f"{folder / CONFIG_NAME}; resume it with the same config and --set")
-    elif results.exists() and not overwrite:
-        raise ConfigError(study.source, key, f"{results} already exists; pass --overwrite to "
-                          "replace it, --resume to finish it, or --out for another folder")
-    if folder.exists() and not folder.is_dir():
-        raise ConfigError(study.source, key, f"{folder} exists and is not a folder")
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        probe = folder / f".write-test-{os.getpid()}"
-        probe.touch()
-        probe.unlink()
-    except OSError as err:
-        raise ConfigError(study.source, key, f"cannot write to {folder}: {err.strerror}") from None
-    return folder
-
-
-def provenance(study: Study, mpi_size: int) -> dict:
-    """Root attributes of results.h5: what ran, where, with which libraries."""
-    from .compat import library_versions
-
-    attrs = {"viscogrow_version": __version__, "scene": study.config.scene,
-             "model": study.model, "source": study.source, "config": study.resolved_yaml(),
-             "host": socket.gethostname(), "platform": platform.platform(),
-             "python_version": platform.python_version(), "mpi_size": mpi_size,
-             "git_revision": _git_revision()}
-    attrs.update({f"{name}_version": version for name, version in library_versions().items()})
-    return attrs
-
-
-def _git_revision() -> str:
-    try:
-        here = Path(__file__).resolve().parent
-        revision = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"],
-                                  capture_output=True, text=True, timeout=5)
-        return revision.stdout.strip() if revision.returncode == 0 else "none"
-    except (OSError, subprocess.SubprocessError):
-        return "none"
-
-
-def _label(swept: dict) -> str:
-    return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
-                     for k, v in swept.items())
-
-
-def _run_one(study: Study, index: int, comm, progress: Progress, folder: Path,
-             resume: bool = False) -> tuple[RunResult, str | None]:
-    run = study.runs[index]
-    progress.start_run(index, _label(run.swept))
-    context = RunContext(progress, comm, folder, f"run{index}" if study.swept_keys else "run",
-                         resume)
-    try:
-        result = study.scene.run(run.config, study.model, context)
-    except SceneFailure as err:
-        result = err.partial or RunResult()
-        result.status = STATUS_FAILED
-        result.attrs["error"] = str(err)
-        return result, str(err)
-    progress(1.0)
-    return result, None
-
-
-def _pool_run(job: tuple[str, tuple[str, ...], int, Path, bool]) -> tuple[RunResult, str | None]:
-    """One run in a worker process: the study is rebuilt from its file and overrides
-    (configs are validated again there: cheap, and nothing unpicklable crosses)."""
-    from .config import load_study
-
-    source, overrides, index, folder, resume = job
-    study = load_study(source, list(overrides))
-    return _run_one(study, index, None, Progress(1, rank=1), folder, resume)
-
-
-def _pooled_runs(study: Study, pending: list[int], jobs: int, folder: Path, resume: bool):
-    """(index, result, failure) in order, from ``jobs`` spawned worker processes."""
-    import multiprocessing
-
-    tasks = [(study.source, study.overrides, index, folder, resume) for index in pending]
-    with multiprocessing.get_context("spawn").Pool(min(jobs, len(tasks))) as pool:
-        for index, (result, failure) in zip(pending, pool.imap(_pool_run, tasks)):
-            yield index, result, failure
-
-
-def _spread_runs(study: Study, pending: list[int], world, progress: Progress, folder: Path,
-                 ranks_per_run: int, resume: bool):
-    """(index, result, failure) from groups of ``ranks_per_run`` ranks (a communicator
-    split), one run per group at a time, round-robin; each round's results are
-    gathered on rank 0 from the group leaders (other ranks yield nothing)."""
-    groups = world.size // ranks_per_run
-    group = world.rank // ranks_per_run
-    comm = world.Split(group, world.rank)
-    try:
-        for first in range(0, len(pending), groups):
-            chunk = pending[first:first + groups]
-            mine = (_run_one(study, chunk[group], comm, progress, folder, resume)
-                    if group < len(chunk) else None)
-            gathered = world.gather(mine if comm.rank == 0 else None, root=0)
-            if world.rank == 0:
-                for k, index in enumerate(chunk):
-                    yield (index, *gathered[k * ranks_per_run])
-    finally:
-        comm.Free()
-
-
-def _finished_runs(study: Study, folder: Path) -> dict[int, tuple[dict, RunResult]]:
-    """The complete runs of an interrupted study whose swept values still match."""
-    _, finished = read_finished_runs(folder / RESULTS_NAME, study.swept_keys)
-    matching = {}
-    for index, (swept, result) in finished.items():
-        if index < len(study.runs) and all(
-                str(swept.get(k)) == str(v) or swept.get(k) == v
-                for k, v in study.runs[index].swept.items()):
-            matching[index] = (study.runs[index].swept, result)
-    return matching
-
-
-def run_study(study: Study, out: str | None = None, overwrite: bool = False,
-              log=sys.stdout, jobs: int = 1, resume: bool = False,
-              ranks_per_run: int | None = None) -> Outcome:
-    world = _world()
-    rank, size = (world.rank, world.size) if world is not None else (0, 1)
-    if ranks_per_run is None:  # mesh models: every rank on each run; else one rank per run
-        ranks_per_run = size if study.scene.parallel(study.model) == "mesh" else 1
-    if size % ranks_per_run:
-        raise ConfigError(study.source, "--ranks-per-run",
-                          f"expected a divisor of the {size} MPI ranks, got {ranks_per_run}")
-    folder = None
-    if rank == 0:
+# --------------------------------------------------------------------------- sweeps
+def _sweep_values(spec: Any, key: str, source: str, line: int | None) -> list:
+    """A list, or ``{start, stop, num}`` (linear), or the same with ``log: true``."""
+    if isinstance(spec, list):
+        if not spec:
+            raise ConfigError(source, f"sweep.{key}", "expected a non-empty list of values", line)
+        return spec
+    if isinstance(spec, dict):
+        unknown = set(spec) - {"start", "stop", "num", "log"}
+        if unknown:
+            raise ConfigError(source, f"sweep.{key}.{sorted(unknown)[0]}",
+                              "unknown key; expected start, stop, num, log", line)
         try:
-            folder = output_folder(study, out, overwrite, resume)
-        except ConfigError as err:
-            folder = err
-    if world is not None and size > 1:
-        folder = world.bcast(folder, root=0)
-    if isinstance(folder, ConfigError):
-        raise folder
-
-    sweep = bool(study.swept_keys)
-    results = None
-    attrs = provenance(study, size)  # on every rank: importing PETSc is collective
-    finished = {}
-    if rank == 0:
-        if resume:
-            finished = _finished_runs(study, folder)
-            attrs["resumed_with_finished_runs"] = len(finished)
-        else:
-            (folder / CONFIG_NAME).write_text(_config_text(study))
-        results = ResultsFile(folder / RESULTS_NAME, attrs)
-        for index, (swept, result) in finished.items():
-            results.add(index, swept, result)
-        results.write(STATUS_INCOMPLETE, sweep=sweep)
-    if world is not None and size > 1:
-        finished = world.bcast(sorted(finished), root=0)
-    pending = [index for index in range(len(study.runs)) if index not in finished]
-    progress = Progress(len(study.runs), rank=rank)
-    failures: list[str] = []
-    started = time.time()
-    try:
-        pooled = (study.scene.parallel(study.model) == "runs" and size == 1 and jobs > 1
-                  and len(pending) > 1)
-        if size > 1:
-            outcomes = _spread_runs(study, pending, world, progress, folder, ranks_per_run, resume)
-        elif pooled:
-            outcomes = _pooled_runs(study, pending, jobs, folder, resume)
-        else:
-            outcomes = ((index, *_run_one(study, index, world, progress, folder, resume))
-                        for index in pending)
-        for index, result, failure in outcomes:
-            run = study.runs[index]
-            if pooled:  # workers do not draw: count finished runs
-                progress.start_run(index, _label(run.swept))
-                progress(1.0)
-            if rank == 0:
-                results.add(index, run.swept, result)
-                results.write(STATUS_INCOMPLETE, sweep=sweep)
-                if failure:
-                    failures.append(f"run {index} ({_label(run.swept) or 'single'}): {failure}")
-        progress.close()
-        if rank == 0 and sweep:
-            write_summary_csv(folder / SUMMARY_CSV, results.ordered)
-        if rank == 0 and study.config.output.figures:
-            study.scene.figures(study, results.ordered, folder)
-            if sweep:
-                headline_figure(study, results.ordered, folder)
-    except BaseException:
-        progress.close()
-        if rank == 0 and results is not None:
-            results.attrs["error"] = traceback.format_exc(limit=3)
-            results.write(STATUS_FAILED, sweep=sweep)
-        raise
-    if rank == 0:
-        results.write(STATUS_FAILED if failures else STATUS_COMPLETE, sweep=sweep)
-        skipped = f", {len(finished)} already finished" if finished else ""
-        print(f"viscogrow: {len(pending)} run(s) of scene {study.config.scene!r} "
-              f"({study.model}){skipped} in {time.time() - started:.1f} s -> "
-              f"{folder / RESULTS_NAME}", file=log)
-        for failure in failures:
-            print(f"viscogrow: failed: {failure}", file=sys.stderr)
-    return Outcome(folder, failures)
+            start, stop, num = float(spec["start"]), float(spec["stop"]), spec["num"]
+        except (KeyError, TypeError, ValueError):
+            raise ConfigError(source, f"sweep.{key}", "a range needs numbers start, stop and "
+                              "an integer num", line) from None
+        if not isinstance(num, int) or isinstance(num, bool) or num < 1:
+            raise ConfigError(source, f"sweep.{key}.num", f"expected an integer >= 1, got {num!r}", line)
+        if spec.get("log", False):
+            if start <= 0 or stop <= 0:
+                raise ConfigError(source, f"sweep.{key}", "a log range needs start, stop > 0", line)
+            return [float(v) for v in np.geomspace(start, stop, num)]
+        return [float(v) for v in np.linspace(start, stop, num)]
+    raise ConfigError(source, f"sweep.{key}", "expected a list of values or "
+                      "{start, stop, num[, log]}", line)
 
 
-def headline_figure(study: Study, runs: list[tuple[dict, RunResult]], folder: Path) -> None:
-    """``sweep.png``: the scene's headline quantity against the first swept key
-    (log axis for a positive key spanning more than a decade); failed runs are left out."""
-    key = study.swept_keys[0]
-    points, name = [], "headline"
-    for run, (swept, result) in zip(study.runs, runs):
-        if result.status != STATUS_COMPLETE or not isinstance(swept[key], (int, float)):
-            continue
-        name, value, _ = study.scene.headline(run.config, result)
-        points.append((float(swept[key]), value))
-    if len(points) < 2:
-        return
-    points.sort()
-    fig, (axes,) = new_figure()
-    axes.plot(*zip(*points), "o-")
-    keys = [p for p, _ in points]
-    if keys[0] > 0 and keys[-1] / keys[0] > 10:
-        axes.set_xscale("log")
-    magnitudes = [abs(v) for _, v in points if v]
-    if magnitudes and max(magnitudes) / min(magnitudes) > 1e3:  # e.g. across g tau = 1
-        axes.set_yscale("symlog", linthresh=min(magnitudes))
-    axes.set(xlabel=key, ylabel=name, title=f"{study.config.scene} ({study.model}): {name} vs {key}")
-    save_figure(fig, folder / "sweep.png")
+def _expand_sweep(data: dict, source: str, lines: dict) -> list[dict[str, Any]]:
+    """Swept values of every run: ``grid`` (product, default) or ``zip`` over the keys."""
+    sweep = data.get("sweep")
+    if sweep is None:
+        return [{}]
+    line = lines.get(("sweep",))
+    if not isinstance(sweep, dict) or not sweep:
+        raise ConfigError(source, "sweep", "expected a mapping of key paths to value lists", line)
+    sweep = dict(sweep)
+    combine = sweep.pop("combine", "grid")
+    if combine not in ("grid", "zip"):
+        raise ConfigError(source, "sweep.combine", f"expected grid or zip, got {combine!r}",
+                          lines.get(("sweep", "combine")))
+    if not sweep:
+        raise ConfigError(source, "sweep", "expected at least one key path to sweep", line)
+    values = {key: _sweep_values(spec, key, source, lines.get(("sweep", key)))
+              for key, spec in sweep.items()}
+    if combine == "zip":
+        lengths = {len(v) for v in values.values()}
+        if len(lengths) > 1:
+            raise ConfigError(source, "sweep", "zip needs lists of equal length, got "
+                              + ", ".join(f"{k}: {len(v)}" for k, v in values.items()), line)
+        combos = zip(*values.values())
+    else:
+        combos = itertools.product(*values.values())
+    return [dict(zip(values, combo)) for combo in combos]
 
 
-def _config_text(study: Study) -> str:
-    import yaml
+def load_study(path: str | Path | None, overrides: list[str] = (), default: Path | None = None) -> Study:
+    """Read, override, expand and validate a study. Raises ConfigError, never writes."""
+    path = Path(path) if path is not None else default
+    data, lines = load_yaml(path)
+    source = str(path)
+    for text in overrides:
+        key, value = parse_assignment(text)
+        assign(data, key, value, "--set")
+    base = validate(data, source, lines)
+    runs = []
+    for swept in _expand_sweep(data, source, lines):
+        run_data = _deep_copy(data)
+        run_data.pop("sweep", None)
+        for key, value in swept.items():
+            assign(run_data, key, value, source)
+        prefix = "sweep: " if swept else ""
+        if swept:
+            context = ", ".join(f"{k}={v!r}" for k, v in swept.items())
+            prefix = f"sweep ({context}): "
+        runs.append(Run(validate(run_data, source, lines, prefix, lines.get(("sweep",))), swept))
+    return Study(source, base, runs, data, tuple(overrides))
 
-    text = study.resolved_yaml()
-    if study.raw.get("sweep") is not None:
-        text += yaml.safe_dump({"sweep": study.raw["sweep"]}, sort_keys=False)
-    return f"# resolved from {study.source} by viscogrow {__version__}\n" + text
+
+def _deep_copy(data: Any) -> Any:
+    if isinstance(data, dict):
+        return {k: _deep_copy(v) for k, v in data.items()}
+    if isinstance(data, list):
+        return [_deep_copy(v) for v in data]
+    return data

@@ -19,9 +19,9 @@ from typing import Optional
 
 import numpy as np
 
-from ..config import PositiveNumber, Section as _Base
-from ..outputs import (RunContext, RunResult, SceneFailure, finish_legend, new_figure,
-                       save_figure, weissenberg_label)
+from ..schema import PositiveNumber, Section as _Base
+from ..figures import finish_legend, new_figure, save_figure, weissenberg_label
+from ..runs import RunContext, RunResult, SceneFailure
 
 NAME = "beam"
 DESCRIPTION = "pinned growing beam: snaps and a tip-angle staircase at g*tau ~ 1 (Fig. 1)"

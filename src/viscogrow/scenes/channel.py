@@ -22,8 +22,8 @@ import math
 
 import numpy as np
 
-from ..outputs import (RunContext, RunResult, SceneFailure, finish_legend, new_figure,
-                       save_figure, weissenberg_label)
+from ..figures import finish_legend, new_figure, save_figure, weissenberg_label
+from ..runs import RunContext, RunResult, SceneFailure
 from .fem_study import FEMSection, build_problem, fem_run_result, solve
 
 NAME = "channel"

@@ -25,9 +25,9 @@ from typing import Any, Optional, Union
 import numpy as np
 from pydantic import Field, model_validator
 
-from ..config import NonNegativeNumber, PositiveNumber, Section
+from ..schema import NonNegativeNumber, PositiveNumber, Section
 from ..expressions import Expression, ExpressionError
-from ..outputs import RunContext, RunResult
+from ..runs import RunContext, RunResult
 
 BOUNDARY_KINDS = ("frictionless", "symmetry", "no_slip", "navier_slip", "traction_free", "inflow")
 
@@ -204,7 +204,7 @@ def solve(problem, context: RunContext):
     """solve_fem with progress; a divergence past the step cuts becomes a SceneFailure
     that keeps the run up to its last good step."""
     from ..fem import FEMDivergence, solve_fem
-    from ..outputs import SceneFailure
+    from ..runs import SceneFailure
 
     try:
         return solve_fem(problem, lambda t: context.progress(t / problem.end_time))

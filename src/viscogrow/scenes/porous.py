@@ -27,8 +27,9 @@ import numpy as np
 from pydantic import Field
 from scipy.integrate import simpson
 
-from ..config import NonNegativeNumber, Number, PositiveNumber, Section as _Base
-from ..outputs import RunContext, RunResult, finish_legend, new_figure, save_figure
+from ..schema import NonNegativeNumber, Number, PositiveNumber, Section as _Base
+from ..figures import finish_legend, new_figure, save_figure
+from ..runs import RunContext, RunResult
 
 NAME = "porous"
 DESCRIPTION = "Navier-slip pore: permeability rises only with growth AND viscoelasticity"
@@ -220,7 +221,7 @@ def _reduced_branch(config):
     ``continuation_step``: (the converged solutions, the last at the run's g tau;
     summary; groups with the branch and the first-order curves). A branch that ends
     first raises SceneFailure keeping the branch (the message says where and why)."""
-    from ..outputs import SceneFailure
+    from ..runs import SceneFailure
     from ..reduced.pore import PoreParameters, continue_in_gtau
     from ..reference import darcy_permeability
 
@@ -258,7 +259,7 @@ def _run_fem(config, context: RunContext) -> RunResult:
     from ..fem import FEMDivergence
     from ..fem.fields import FieldWriter
     from ..fem.pore import PoreFEMParameters, continue_pore_fem, solve_pore_fem
-    from ..outputs import SceneFailure
+    from ..runs import SceneFailure
 
     section, mesh_section = config.porous, config.porous.fem
     mode = config.material.to_material().modes[0]
@@ -336,7 +337,7 @@ def _run_grains(config, context: RunContext) -> RunResult:
 
     from ..fem.fields import FieldWriter
     from ..fem.grain_cell import GrainCellDivergence, solve_grain_cell
-    from ..outputs import SceneFailure
+    from ..runs import SceneFailure
     from ..reference import darcy_permeability
 
     parameters = _grain_cell_parameters(config)

@@ -14,8 +14,9 @@ from typing import Optional
 
 import numpy as np
 
-from ..config import PositiveNumber, Section as _Base
-from ..outputs import RunContext, RunResult, finish_legend, new_figure, save_figure, weissenberg_label
+from ..schema import PositiveNumber, Section as _Base
+from ..figures import finish_legend, new_figure, save_figure, weissenberg_label
+from ..runs import RunContext, RunResult
 
 NAME = "wrinkle"
 DESCRIPTION = "layer between frictionless walls: wrinkle amplitude peaks at g*tau ~ 1"
