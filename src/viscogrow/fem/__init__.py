@@ -7,11 +7,12 @@
 import logging
 
 from viscogrow.fem.problem import BoundaryCondition, FEMProblem, FEMResult
-from viscogrow.fem.stepping import FEMDivergence, has_checkpoint, solve_fem
+from viscogrow.fem.checkpoint import has_checkpoint
+from viscogrow.fem.stepping import FEMDivergence, TimeStepper, solve_fem
 
 # importing DOLFINx installs a root log handler, which prints the JIT's build steps at INFO
 for _handler in logging.getLogger().handlers:
     _handler.setLevel(logging.WARNING)
 
 __all__ = ["BoundaryCondition", "FEMDivergence", "FEMProblem", "FEMResult", "has_checkpoint",
-           "solve_fem"]
+           "TimeStepper", "solve_fem"]

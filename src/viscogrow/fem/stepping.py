@@ -21,9 +21,20 @@ is repeated from the previous state with dt halved, up to
 ``problem.max_step_cuts`` times; then :class:`FEMDivergence` is raised with
 the result up to the last good step.
 
-With ``checkpoint_path`` and ``checkpoint_every = n`` the state is saved every
-n steps (:func:`write_checkpoint`); ``restart_from`` continues from such a
+With ``checkpoint_path`` and ``checkpoint_every = n`` the whole state is saved
+every n steps (:mod:`viscogrow.fem.checkpoint`; the mesh coordinates too, so a
+moving mesh restarts where it was); ``restart_from`` continues from such a
 checkpoint and ends at the numbers of an uninterrupted run.
+
+The loop (:meth:`TimeStepper.run`) has three seams::
+
+    while not finished:
+        before_step(t, dt)     # caller's hook: move the mesh, set an ALE velocity
+        step()                 # the solve, its retries (step cuts, adaptivity)
+        after_step()           # diagnostics, checkpoint, fields, progress
+
+A rejected or failed attempt restores the unknowns and the mesh coordinates, and
+``before_step`` is called again with the new dt.
 
 If no boundary prescribes the normal traction (no ``traction_free``
 boundary), p is fixed only up to a constant: one pressure dof is pinned
@@ -32,9 +43,6 @@ boundary), p is fixed only up to a constant: one pressure dof is pinned
 from __future__ import annotations
 
 import math
-import os
-import pickle
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -44,6 +52,7 @@ from mpi4py import MPI
 
 from viscogrow import compat
 from viscogrow.fem.boundary import dirichlet_conditions
+from viscogrow.fem.checkpoint import read_checkpoint, remove_checkpoint, write_checkpoint
 from viscogrow.fem.diagnostics import Diagnostics
 from viscogrow.fem.fields import FieldWriter
 from viscogrow.fem.forms import TimeLevel, growing_maxwell_forms
@@ -128,32 +137,6 @@ class _StressLevels:
         return 0.0 if scale == 0.0 else difference / (tolerance * scale)
 
 
-def _checkpoint_file(path: str, comm) -> Path:
-    return Path(f"{path}.rank{comm.rank}-of-{comm.size}.pkl")
-
-
-def write_checkpoint(path: str, comm, state: dict) -> None:
-    """Each rank's part of the state after a step (its local arrays of w and the two
-    previous levels, the time-step history and the diagnostics so far), written to a
-    temporary file and renamed over the last one, so a kill never leaves it torn.
-    A restart needs the same mesh and number of ranks (the same partition)."""
-    target = _checkpoint_file(path, comm)
-    temporary = target.with_suffix(".tmp")
-    with open(temporary, "wb") as handle:
-        pickle.dump(state, handle)
-    os.replace(temporary, target)
-
-
-def read_checkpoint(path: str, comm) -> dict:
-    with open(_checkpoint_file(path, comm), "rb") as handle:
-        return pickle.load(handle)
-
-
-def has_checkpoint(path: str, comm) -> bool:
-    """Whether every rank finds its part of a checkpoint at ``path``."""
-    return comm.allreduce(_checkpoint_file(path, comm).exists(), op=MPI.LAND)
-
-
 class FEMDivergence(RuntimeError):
     """A step whose Newton solve failed (or gave NaN/Inf) even after
     ``problem.max_step_cuts`` halvings of dt. ``partial`` is the FEMResult up to
@@ -164,168 +147,241 @@ class FEMDivergence(RuntimeError):
         self.partial = partial
 
 
-def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = None,
-              on_step: Callable[[int, float, dict], None] | None = None) -> FEMResult:
-    """Integrate from the initial state to ``problem.end_time``.
+class TimeStepper:
+    """The run of one :class:`FEMProblem` from its initial state (or a checkpoint) to
+    ``problem.end_time`` (module docstring). ``before_step(t, dt)``, if given, is called
+    before each attempt of the step t -> t + dt; ``on_step(step, t, values)`` after each
+    accepted step with its diagnostics; ``progress(t)`` likewise."""
 
-    ``progress(t)`` is called after each accepted step; ``on_step(step, t, values)``
-    receives that step's diagnostics (see :class:`FEMResult`)."""
-    mesh = problem.mesh
-    number_of_modes = len(problem.material.modes)
-    W = mixed_space(mesh, problem.velocity_degree, problem.stress_family,
-                    problem.stress_degree, number_of_modes)
-    w, w_old, w_older = fem.Function(W), fem.Function(W), fem.Function(W)
-    time = TimeLevel.create(mesh)
-    forms = growing_maxwell_forms(problem, w, w_old, w_older, time)
-    dirichlet = dirichlet_conditions(problem, W, time.t)
-    residual, jacobian = fem.form(forms.residual), fem.form(forms.jacobian)
-    preconditioner = (fem.form(forms.preconditioner) if problem.linear_solver == "fieldsplit"
-                      else None)
-    solver = NewtonSolver(residual, jacobian, preconditioner, w, dirichlet.bcs,
-                          problem.linear_solver,
-                          problem.petsc_options, problem.newton_rtol, problem.newton_atol,
-                          problem.newton_stol, problem.max_newton_iterations, number_of_modes)
-    diagnostics = Diagnostics(problem, w, forms.cauchy_stress, forms.mode_stresses)
-    fields = _Fields(W, number_of_modes, _log_conformation_moduli(problem))
-    if not dirichlet.fixes_pressure:
-        pressure_integral = fem.form(ufl.split(w)[PRESSURE] * ufl.dx)
-        area = mesh.comm.allreduce(
-            fem.assemble_scalar(fem.form(fem.Constant(mesh, 1.0) * ufl.dx(domain=mesh))),
-            op=MPI.SUM)
+    def __init__(self, problem: FEMProblem,
+                 before_step: Callable[[float, float], None] | None = None):
+        self.problem = problem
+        self.before_step = before_step
+        mesh = self.mesh = problem.mesh
+        self.number_of_modes = len(problem.material.modes)
+        W = self.W = mixed_space(mesh, problem.velocity_degree, problem.stress_family,
+                                 problem.stress_degree, self.number_of_modes)
+        self.w, self.w_old, self.w_older = fem.Function(W), fem.Function(W), fem.Function(W)
+        self.time = TimeLevel.create(mesh)
+        forms = growing_maxwell_forms(problem, self.w, self.w_old, self.w_older, self.time)
+        self.dirichlet = dirichlet_conditions(problem, W, self.time.t)
+        residual, jacobian = fem.form(forms.residual), fem.form(forms.jacobian)
+        preconditioner = (fem.form(forms.preconditioner)
+                          if problem.linear_solver == "fieldsplit" else None)
+        self.solver = NewtonSolver(residual, jacobian, preconditioner, self.w, self.dirichlet.bcs,
+                                   problem.linear_solver, problem.petsc_options,
+                                   problem.newton_rtol, problem.newton_atol, problem.newton_stol,
+                                   problem.max_newton_iterations, self.number_of_modes)
+        self.diagnostics = Diagnostics(problem, self.w, forms.cauchy_stress, forms.mode_stresses)
+        self.fields = _Fields(W, self.number_of_modes, _log_conformation_moduli(problem))
+        if not self.dirichlet.fixes_pressure:
+            self.pressure_integral = fem.form(ufl.split(self.w)[PRESSURE] * ufl.dx)
+            self.area = mesh.comm.allreduce(fem.assemble_scalar(
+                fem.form(fem.Constant(mesh, 1.0) * ufl.dx(domain=mesh))), op=MPI.SUM)
+        _assign_initial_state(problem, W, self.w)
+        self.w_old.x.array[:] = self.w.x.array
+        self.stress_levels = _StressLevels(W, self.number_of_modes)
+        self.writer = (FieldWriter(problem.xdmf_path, mesh, self.number_of_modes)
+                       if problem.xdmf_path else None)
+        self.pending_xdmf = sorted(problem.xdmf_times or [])
+        self.times, self.records, self.failures = [], [], []
+        self.t, self.dt, self.previous_dt, self.step_count = 0.0, problem.dt, None, 0
+        self.restarted_at = None
+        self.iterations = (0, 0)
 
-    _assign_initial_state(problem, W, w)
-    w_old.x.array[:] = w.x.array
-    stress_levels = _StressLevels(W, number_of_modes)
-    writer = (FieldWriter(problem.xdmf_path, mesh, number_of_modes)
-              if problem.xdmf_path else None)
-    pending_xdmf = sorted(problem.xdmf_times or [])
+    # --- the state -----------------------------------------------------------
+    def state(self) -> dict:
+        """This rank's whole state after a step (for a checkpoint)."""
+        return {"arrays": [f.x.array.copy() for f in (self.w, self.w_old, self.w_older)],
+                "geometry": self.mesh.geometry.x.copy(),
+                "stress_history": self.stress_levels.history, "times": self.times,
+                "records": self.records, "t": self.t, "dt": self.dt,
+                "previous_dt": self.previous_dt, "step": self.step_count}
 
-    def advance(t_new: float, dt: float, previous_dt: float | None) -> tuple[int, int]:
+    def restore(self, state: dict) -> None:
+        for function, values in zip((self.w, self.w_old, self.w_older), state["arrays"]):
+            function.x.array[:] = values
+        self.mesh.geometry.x[:] = state["geometry"]
+        self.stress_levels.history = state["stress_history"]
+        self.times, self.records = state["times"], state["records"]
+        self.t, self.dt, self.previous_dt = state["t"], state["dt"], state["previous_dt"]
+        self.step_count = state["step"]
+        self.restarted_at = self.t
+
+    @property
+    def finished(self) -> bool:
+        return self.t >= self.problem.end_time * (1 - 1e-12)
+
+    # --- one step ------------------------------------------------------------
+    def _advance(self, t_new: float, dt: float, previous_dt: float | None) -> tuple[int, int]:
         """Solve for w at t_new from w_old (and w_older if previous_dt is given)."""
-        time.set(t_new, dt, previous_dt)
-        dirichlet.update()
-        iterations = solver.solve()
-        if not dirichlet.fixes_pressure:
-            mean = mesh.comm.allreduce(fem.assemble_scalar(pressure_integral), op=MPI.SUM) / area
-            w.x.array[fields.dofs[PRESSURE]] -= mean
+        self.time.set(t_new, dt, previous_dt)
+        self.dirichlet.update()
+        iterations = self.solver.solve()
+        if not self.dirichlet.fixes_pressure:
+            mean = self.mesh.comm.allreduce(fem.assemble_scalar(self.pressure_integral),
+                                            op=MPI.SUM) / self.area
+            self.w.x.array[self.fields.dofs[PRESSURE]] -= mean
         return iterations
 
-    def richardson_euler(t_new: float, dt: float) -> tuple[int, int]:
+    def _richardson_euler(self, t_new: float, dt: float) -> tuple[int, int]:
         """Second-order start: w = 2 w_{dt/2, dt/2} - w_dt from implicit Euler steps."""
+        w, w_old = self.w, self.w_old
         start = w_old.x.array.copy()
-        first = advance(t_new - dt / 2, dt / 2, None)
+        first = self._advance(t_new - dt / 2, dt / 2, None)
         w_old.x.array[:] = w.x.array
-        second = advance(t_new, dt / 2, None)
+        second = self._advance(t_new, dt / 2, None)
         two_halves = w.x.array.copy()
         w_old.x.array[:] = start
         w.x.array[:] = two_halves
-        third = advance(t_new, dt, None)
+        third = self._advance(t_new, dt, None)
         w.x.array[:] = 2 * two_halves - w.x.array
         w.x.scatter_forward()
         return tuple(a + b + c for a, b, c in zip(first, second, third))
 
-    def result(times, records) -> FEMResult:
-        diagnostics_arrays = {key: np.array([record[key] for record in records])
-                              for key in (records[0] if records else {})}
-        velocity, pressure, *stresses = fields.extract(w)
-        return FEMResult(
-            t=np.array(times), diagnostics=diagnostics_arrays,
-            dofs=W.dofmap.index_map.size_global * W.dofmap.index_map_bs,
-            velocity=velocity, pressure=pressure, stresses=stresses, solution=w,
-            restarted_at=restarted_at)
+    def _solve(self, dt: float) -> tuple[int, int]:
+        t_new = self.t + dt
+        if self.problem.scheme == "euler":
+            iterations = self._advance(t_new, dt, None)
+        elif self.previous_dt is None:
+            iterations = self._richardson_euler(t_new, dt)
+        else:
+            iterations = self._advance(t_new, dt, self.previous_dt)
+        if not self.mesh.comm.allreduce(bool(np.all(np.isfinite(self.w.x.array))), op=MPI.LAND):
+            raise FloatingPointError("NaN or Inf in the solution")
+        return iterations
 
-    # a diverged run must still free its solver: its PETSc options would otherwise stay in
-    # the global database (512 entries at most), which a long continuation fills
-    try:
-        times, records, failures = [], [], []
-        restarted_at = None
-        t, dt, previous_dt, step = 0.0, problem.dt, None, 0
-        if problem.restart_from is not None:
-            state = read_checkpoint(problem.restart_from, mesh.comm)
-            for function, values in zip((w, w_old, w_older), state["arrays"]):
-                function.x.array[:] = values
-            stress_levels.history = state["stress_history"]
-            times, records = state["times"], state["records"]
-            t, dt, previous_dt, step = state["t"], state["dt"], state["previous_dt"], state["step"]
-            restarted_at = t
-        end = problem.end_time
-        while t < end * (1 - 1e-12):
-            dt = min(dt, end - t)
-            if end - t - dt < 1e-9 * dt:
-                dt = end - t
-            before = w_old.x.array.copy()
-            try:
-                if problem.scheme == "euler":
-                    newton_iterations, ksp_iterations = advance(t + dt, dt, None)
-                elif previous_dt is None:
-                    newton_iterations, ksp_iterations = richardson_euler(t + dt, dt)
-                else:
-                    newton_iterations, ksp_iterations = advance(t + dt, dt, previous_dt)
-                if not mesh.comm.allreduce(bool(np.all(np.isfinite(w.x.array))), op=MPI.LAND):
-                    raise FloatingPointError("NaN or Inf in the solution")
-            except (RuntimeError, FloatingPointError) as error:  # PETSc.Error is a RuntimeError
-                w_old.x.array[:] = before
-                w.x.array[:] = before
-                failures.append(f"t = {t + dt:.6g}, dt = {dt:.3g}: {solver.failure(error)}")
-                if len(failures) > problem.max_step_cuts or dt / 2 < problem.min_dt:
-                    raise FEMDivergence(
-                        f"no converged step from t = {t:.6g} after {len(failures) - 1} step cuts "
-                        f"({'; '.join(failures)})", result(times, records)) from None
-                dt /= 2
-                continue
-            failures.clear()
+    def step(self) -> bool:
+        """One attempt of t -> t + dt: ``before_step``, the solve, and the decision. True
+        when the step is accepted (``self.dt`` is then the accepted step and
+        ``self.next_dt`` the next one); False when it is to be repeated with the new
+        ``self.dt`` (a failed solve halves it, an adaptive rejection shrinks it), after
+        the unknowns and the mesh have been restored. Raises :class:`FEMDivergence`
+        when the step cuts are used up."""
+        problem, end = self.problem, self.problem.end_time
+        dt = min(self.dt, end - self.t)
+        if end - self.t - dt < 1e-9 * dt:
+            dt = end - self.t
+        self.dt = dt
+        before, geometry = self.w_old.x.array.copy(), self.mesh.geometry.x.copy()
+        if self.before_step is not None:
+            self.before_step(self.t, dt)
+        try:
+            self.iterations = self._solve(dt)
+        except (RuntimeError, FloatingPointError) as error:  # PETSc.Error is a RuntimeError
+            self._undo(before, geometry)
+            self.failures.append(f"t = {self.t + dt:.6g}, dt = {dt:.3g}: "
+                                 f"{self.solver.failure(error)}")
+            if len(self.failures) > problem.max_step_cuts or dt / 2 < problem.min_dt:
+                raise FEMDivergence(
+                    f"no converged step from t = {self.t:.6g} after {len(self.failures) - 1} "
+                    f"step cuts ({'; '.join(self.failures)})", self.result()) from None
+            self.dt = dt / 2
+            return False
+        self.failures.clear()
+        self.next_dt = dt
+        if problem.adaptive and self.previous_dt is not None:
+            error = self.stress_levels.error(self.w.x.array, self.w_old.x.array,
+                                             self.w_older.x.array, dt / self.previous_dt,
+                                             problem.time_tolerance)
+            factor = min(2.0, max(0.2, 0.9 / math.sqrt(error))) if error > 0 else 2.0
+            if error > 1.0 and dt * factor >= problem.min_dt:
+                self._undo(self.w_old.x.array, geometry)
+                self.dt = dt * factor
+                return False
+            self.next_dt = min(max(dt * factor, problem.min_dt), problem.max_dt)
+        return True
 
-            next_dt = dt
-            if problem.adaptive and previous_dt is not None:
-                error = stress_levels.error(w.x.array, w_old.x.array, w_older.x.array,
-                                            dt / previous_dt, problem.time_tolerance)
-                factor = min(2.0, max(0.2, 0.9 / math.sqrt(error))) if error > 0 else 2.0
-                if error > 1.0 and dt * factor >= problem.min_dt:
-                    w.x.array[:] = w_old.x.array
-                    dt *= factor
+    def _undo(self, old: np.ndarray, geometry: np.ndarray) -> None:
+        self.w_old.x.array[:] = old
+        self.w.x.array[:] = old
+        self.mesh.geometry.x[:] = geometry
+
+    # --- after an accepted step ----------------------------------------------
+    def after_step(self) -> dict:
+        """Shift the time levels, record the diagnostics, checkpoint, write fields;
+        returns the step's diagnostics."""
+        problem = self.problem
+        self.step_count += 1
+        self.t += self.dt
+        self.stress_levels.history = max(self.stress_levels.history,
+                                         self.stress_levels.max_abs(self.w.x.array))
+        self.w_older.x.array[:] = self.w_old.x.array
+        self.w_old.x.array[:] = self.w.x.array
+        self.previous_dt, self.dt = self.dt, self.next_dt
+
+        values = self.diagnostics.integrals()
+        if problem.probes:
+            _, pressure, *stresses = self.fields.extract(self.w)
+            values.update(self.diagnostics.probes(pressure, stresses))
+        newton_iterations, ksp_iterations = self.iterations
+        values.update(newton_iterations=newton_iterations, ksp_iterations=ksp_iterations,
+                      dt=self.previous_dt)
+        self.times.append(self.t)
+        self.records.append(values)
+        if problem.checkpoint_path and problem.checkpoint_every \
+                and self.step_count % problem.checkpoint_every == 0:
+            write_checkpoint(problem.checkpoint_path, self.mesh.comm, self.state())
+        if self.writer is not None and self._fields_due():
+            self.writer.write(self.t, *self.fields.extract(self.w))
+        return values
+
+    def _fields_due(self) -> bool:
+        """XDMF at the requested times (nearest step after), or every xdmf_every steps,
+        or (neither given) at the first and the last step."""
+        problem = self.problem
+        if problem.xdmf_every or self.pending_xdmf:
+            due = bool(problem.xdmf_every) and self.step_count % problem.xdmf_every == 0
+        else:
+            due = self.step_count == 1 or self.finished
+        while self.pending_xdmf and self.pending_xdmf[0] <= self.t * (1 + 1e-12):
+            self.pending_xdmf.pop(0)
+            due = True
+        return due
+
+    # --- the loop --------------------------------------------------------------
+    def run(self, progress: Callable[[float], None] | None = None,
+            on_step: Callable[[int, float, dict], None] | None = None) -> FEMResult:
+        problem = self.problem
+        # a diverged run must still free its solver: its PETSc options would otherwise
+        # stay in the global database (512 entries at most), which a long continuation fills
+        try:
+            if problem.restart_from is not None:
+                self.restore(read_checkpoint(problem.restart_from, self.mesh.comm))
+            while not self.finished:
+                if not self.step():
                     continue
-                next_dt = min(max(dt * factor, problem.min_dt), problem.max_dt)
+                values = self.after_step()
+                if progress is not None:
+                    progress(self.t)
+                if on_step is not None:
+                    on_step(self.step_count, self.t, values)
+        finally:
+            if self.writer is not None:
+                self.writer.close()
+            self.solver.destroy()
+        if problem.checkpoint_path and problem.checkpoint_every:  # finished: nothing to resume
+            remove_checkpoint(problem.checkpoint_path, self.mesh.comm)
+        return self.result()
 
-            step += 1
-            t += dt
-            stress_levels.history = max(stress_levels.history, stress_levels.max_abs(w.x.array))
-            w_older.x.array[:] = w_old.x.array
-            w_old.x.array[:] = w.x.array
-            previous_dt, dt = dt, next_dt
+    def result(self) -> FEMResult:
+        """The run so far (:class:`FEMResult`)."""
+        records = self.records
+        diagnostics = {key: np.array([record[key] for record in records])
+                       for key in (records[0] if records else {})}
+        velocity, pressure, *stresses = self.fields.extract(self.w)
+        return FEMResult(
+            t=np.array(self.times), diagnostics=diagnostics,
+            dofs=self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs,
+            velocity=velocity, pressure=pressure, stresses=stresses, solution=self.w,
+            restarted_at=self.restarted_at)
 
-            values = diagnostics.integrals()
-            if problem.probes:
-                _, pressure, *stresses = fields.extract(w)
-                values.update(diagnostics.probes(pressure, stresses))
-            values.update(newton_iterations=newton_iterations, ksp_iterations=ksp_iterations,
-                          dt=previous_dt)
-            times.append(t)
-            records.append(values)
-            if problem.checkpoint_path and problem.checkpoint_every \
-                    and step % problem.checkpoint_every == 0:
-                write_checkpoint(problem.checkpoint_path, mesh.comm, {
-                    "arrays": [f.x.array.copy() for f in (w, w_old, w_older)],
-                    "stress_history": stress_levels.history, "times": times, "records": records,
-                    "t": t, "dt": dt, "previous_dt": previous_dt, "step": step})
 
-            finished = t >= end * (1 - 1e-12)
-            if writer is not None:
-                due = (step == 1 or finished if not (problem.xdmf_every or pending_xdmf)
-                       else bool(problem.xdmf_every) and step % problem.xdmf_every == 0)
-                while pending_xdmf and pending_xdmf[0] <= t * (1 + 1e-12):
-                    pending_xdmf.pop(0)
-                    due = True
-                if due:
-                    writer.write(t, *fields.extract(w))
-            if progress is not None:
-                progress(t)
-            if on_step is not None:
-                on_step(step, t, values)
+def solve_fem(problem: FEMProblem, progress: Callable[[float], None] | None = None,
+              on_step: Callable[[int, float, dict], None] | None = None,
+              before_step: Callable[[float, float], None] | None = None) -> FEMResult:
+    """Integrate from the initial state to ``problem.end_time`` (:class:`TimeStepper`).
 
-    finally:
-        if writer is not None:
-            writer.close()
-        solver.destroy()
-    if problem.checkpoint_path and problem.checkpoint_every:  # finished: nothing to resume
-        _checkpoint_file(problem.checkpoint_path, mesh.comm).unlink(missing_ok=True)
-    return result(times, records)
+    ``progress(t)`` is called after each accepted step; ``on_step(step, t, values)``
+    receives that step's diagnostics (see :class:`FEMResult`)."""
+    return TimeStepper(problem, before_step).run(progress, on_step)
