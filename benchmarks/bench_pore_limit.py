@@ -5,7 +5,7 @@ midline stretching 2 g tau H(0) reaches 1 and the strand A ~ x^p at the midline
 loses its bound (:mod:`viscogrow.reduced.pore`): that end is the model's. For the two
 drives of the bundled pores (through-flow l = 4L with the developed outlet, the
 dead-end cavity l = 8L with the traction-free one) and the two starts of
-``porous.fem.start`` (``reduced``: the reduced fields at each g tau; ``continuation``:
+``porous.start`` (``reduced``: the reduced fields at each g tau; ``continuation``:
 the previous FEM state, :func:`viscogrow.fem.pore.continue_pore_fem`), the table
 gives the last g tau on the grid 0, 0.05, ..., 0.4, 0.41, ... that converged, on two
 meshes (the refinement check), with the errors of k against the reduced model and

@@ -56,7 +56,8 @@ CORPUS = [
     ("fem-bad-scheme", "scene: channel\nmodel: fem\nchannel: {fem: {scheme: rk4}}\n", [], "scheme: expected one of euler, bdf2"),
     ("fem-bad-formulation", "scene: channel\nmodel: fem\nchannel: {fem: {stress_formulation: log}}\n", [], "stress_formulation: expected one of stress, log_conformation"),
     ("porous-bad-formulation", "scene: porous\nmodel: fem\nporous: {fem: {stress_formulation: log}}\n", [], "porous.fem.stress_formulation: expected one of stress, log_conformation"),
-    ("porous-bad-start", "scene: porous\nmodel: fem\nporous: {fem: {start: cold}}\n", [], "porous.fem.start: expected one of reduced, continuation"),
+    ("porous-bad-start", "scene: porous\nmodel: fem\nporous: {start: cold}\n", [], "porous.start: expected one of reduced, continuation"),
+    ("porous-moved-key", "scene: porous\nmodel: fem\nporous: {fem: {mesh_size: 0.1}}\n", [], "porous.fem: mesh_size: moved to porous.mesh.size"),
 ]
 
 

@@ -111,22 +111,22 @@ def test_grain_run_beyond_the_end_of_the_branch_fails_and_keeps_it(tmp_path):
 
 
 GRAIN_ERRORS = [
-    ("geometry", "fem: {geometry: grain}", "porous.fem.geometry: expected one of pore, grains"),
-    ("no-grains", "fem: {geometry: grains}", "porous.fem.grains: give either positions"),
-    ("both", "fem: {geometry: grains, grains: {positions: [[0, 2, 0.3]], porosity: 0.9, "
-     "radius: 0.2}}", "porous.fem.grains: give either positions"),
-    ("outside", "fem: {geometry: grains, grains: {positions: [[0.9, 2, 0.3]]}}",
-     "porous.fem.grains.positions.0: grain (0.9, 2, 0.3) is not inside the cell"),
-    ("overlap", "fem: {geometry: grains, grains: {positions: [[0, 2, 0.3], [0.2, 2.2, 0.3]]}}",
-     "porous.fem.grains.positions.1: grain 1 overlaps grain 0"),
-    ("two-numbers", "fem: {geometry: grains, grains: {positions: [[0, 2]]}}",
-     "porous.fem.grains.positions.0"),
-    ("porosity", "fem: {geometry: grains, grains: {porosity: 1.5, radius: 0.2}}",
-     "porous.fem.grains.porosity: expected a number in (0, 1)"),
-    ("no-radius", "fem: {geometry: grains, grains: {porosity: 0.9}}",
-     "porous.fem.grains.radius: a random packing needs the grain radius"),
-    ("unknown-key", "fem: {geometry: grains, grains: {porosity: 0.9, radiu: 0.2}}",
-     "porous.fem.grains.radiu: unknown key; did you mean 'radius'"),
+    ("geometry", "geometry: grain", "porous.geometry: expected one of pore, grains"),
+    ("no-grains", "geometry: grains", "porous.grains: give either positions"),
+    ("both", "geometry: grains, grains: {positions: [[0, 2, 0.3]], porosity: 0.9, "
+     "radius: 0.2}", "porous.grains: give either positions"),
+    ("outside", "geometry: grains, grains: {positions: [[0.9, 2, 0.3]]}",
+     "porous.grains.positions.0: grain (0.9, 2, 0.3) is not inside the cell"),
+    ("overlap", "geometry: grains, grains: {positions: [[0, 2, 0.3], [0.2, 2.2, 0.3]]}",
+     "porous.grains.positions.1: grain 1 overlaps grain 0"),
+    ("two-numbers", "geometry: grains, grains: {positions: [[0, 2]]}",
+     "porous.grains.positions.0"),
+    ("porosity", "geometry: grains, grains: {porosity: 1.5, radius: 0.2}",
+     "porous.grains.porosity: expected a number in (0, 1)"),
+    ("no-radius", "geometry: grains, grains: {porosity: 0.9}",
+     "porous.grains.radius: a random packing needs the grain radius"),
+    ("unknown-key", "geometry: grains, grains: {porosity: 0.9, radiu: 0.2}",
+     "porous.grains.radiu: unknown key; did you mean 'radius'"),
 ]
 
 

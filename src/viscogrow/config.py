@@ -144,8 +144,9 @@ def _message(error: dict, model: type[BaseModel]) -> str:
         return "unknown key" + (f"; did you mean '{close[0]}'?" if close else "")
     if kind == "value_error":
         return str(error["ctx"]["error"])
-    if kind == "literal_error":
-        return f"expected one of {error['ctx']['expected']}"
+    if kind == "literal_error":  # pydantic says "'a' or 'b'"
+        choices = error["ctx"]["expected"].replace("'", "").replace(" or ", ", ")
+        return f"expected one of {choices}, got {error['input']!r}"
     if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
         bound = next(iter(error["ctx"].values()))
         symbol = {"greater_than": ">", "greater_than_equal": ">=",

@@ -7,7 +7,9 @@ porous:
   half_width: 1.0
   slip: .inf
   mean_inflow: 0.0
-  fem: {length: 4.0, drive: dead_end, outlet: traction_free, mesh_size: 0.25}
+  drive: dead_end
+  outlet: traction_free
+  mesh: {length: 4.0, size: 0.25}
 output: {dir: results/porous-dead-end}
 sweep:
   material.tau: [0.0, 0.1, 0.3]

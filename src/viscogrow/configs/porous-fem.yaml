@@ -9,7 +9,9 @@ porous:
   slip: .inf
   mean_inflow: 1.0
   points: 32
-  fem: {length: 4.0, drive: through_flow, outlet: developed, mesh_size: 0.25}
+  drive: through_flow
+  outlet: developed
+  mesh: {length: 4.0, size: 0.25}
 output: {dir: results/porous-fem}
 sweep:
   material.tau: [0.0, 0.1, 0.2, 0.3]

@@ -8,11 +8,9 @@ porous:
   slip: .inf
   mean_inflow: 1.0
   continuation_step: 0.025          # each run is continued in g tau from 0 in these steps
-  fem:
-    geometry: grains
-    length: 4.0
-    mesh_size: 0.25
-    grains: {positions: [[0.0, 2.0, 0.3]], mesh_size: 0.05}
+  geometry: grains
+  grains: {positions: [[0.0, 2.0, 0.3]]}
+  mesh: {length: 4.0, size: 0.25, grain_size: 0.05}
 output: {dir: results/porous-grain}
 sweep:
   material.tau: [0.0, 0.05, 0.1]

@@ -9,7 +9,10 @@ porous:
   slip: .inf
   mean_inflow: 0.0
   continuation_step: 0.025
-  fem: {length: 8.0, drive: dead_end, outlet: traction_free, mesh_size: 0.25, start: continuation}
+  drive: dead_end
+  outlet: traction_free
+  start: continuation
+  mesh: {length: 8.0, size: 0.25}
 output: {dir: results/porous-jet}
 sweep:
   material.tau: [0.0005, 0.1, 0.3, 0.5]

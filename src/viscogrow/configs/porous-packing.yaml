@@ -8,11 +8,9 @@ porous:
   slip: .inf
   mean_inflow: 1.0
   continuation_step: 0.015          # each run is continued in g tau from 0 in these steps
-  fem:
-    geometry: grains
-    length: 6.0
-    mesh_size: 0.25
-    grains: {porosity: 0.92, radius: 0.25, seed: 1, margin: 1.5, mesh_size: 0.05}
+  geometry: grains
+  grains: {porosity: 0.92, radius: 0.25, seed: 1, margin: 1.5}
+  mesh: {length: 6.0, size: 0.25, grain_size: 0.05}
 output: {dir: results/porous-packing}
 sweep:
   material.tau: [0.0, 0.015, 0.03]

@@ -1,0 +1,146 @@
+"""The ``porous:`` section of a study and its rules (no heavy imports: validation stays fast)."""
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal, Optional
+
+from pydantic import Field, model_validator
+
+from ...schema import NonNegativeNumber, Number, PositiveNumber, Section as _Base
+
+
+DEFAULT_MODEL = "reduced"
+Geometry = Literal["pore", "grains"]
+Drive = Literal["through_flow", "dead_end"]
+Outlet = Literal["developed", "traction_free"]
+Start = Literal["reduced", "continuation"]
+StressFormulation = Literal["stress", "log_conformation"]
+
+
+def _moved(keys: dict[str, str]):
+    """A before-validator refusing keys that moved in viscogrow 0.2, naming where to."""
+    def refuse(data):
+        if isinstance(data, dict):
+            for key in data:
+                if key in keys:
+                    raise ValueError(f"{key}: moved to porous.{keys[key]} (README, 'Studies')")
+        return data
+    return model_validator(mode="before")(classmethod(lambda cls, data: refuse(data)))
+
+
+class GrainsSection(_Base):
+    """``porous.grains:`` the grains of ``geometry: grains`` (:mod:`.grain_cell`:
+    developed inflow at y = 0, traction-free outlet):
+    either ``positions: [[x, y, r], ...]`` or a seeded random packing ``porosity``, ``radius``,
+    ``seed`` keeping ``margin`` (default 2r) grain-free at the inlet and the outlet."""
+
+    positions: Optional[list[Annotated[list[Number], Field(min_length=3, max_length=3)]]] = None
+    porosity: Optional[PositiveNumber] = None
+    radius: Optional[PositiveNumber] = None
+    seed: int = 0
+    margin: Optional[PositiveNumber] = None
+    _refuse_moved = _moved({"mesh_size": "mesh.grain_size"})
+
+
+class PoreMeshSection(_Base):
+    """``porous.mesh:`` the FEM's cell |x| < L (``porous.half_width``), 0 < y < ``length``;
+    element sizes as in every scene's ``mesh:``: ``size`` inside, ``wall_size`` at the
+    walls x = +-L (pore), ``grain_size`` on the grains (default size/4)."""
+
+    length: PositiveNumber = 4.0
+    size: PositiveNumber = 0.25
+    wall_size: Optional[PositiveNumber] = None
+    grain_size: Optional[PositiveNumber] = None
+
+
+class PoreFEMSection(_Base):
+    """``porous.fem:`` the discretisation: ``stress_formulation``, the mode's unknowns,
+    ``stress`` or ``log_conformation`` (:mod:`viscogrow.fem.conformation`; the grain cell
+    converges about twice as far in g tau with it); ``xdmf``: write the fields."""
+
+    stress_formulation: StressFormulation = "stress"
+    xdmf: bool = True
+    _refuse_moved = _moved({"geometry": "geometry", "grains": "grains", "length": "mesh.length",
+                            "drive": "drive", "outlet": "outlet", "start": "start",
+                            "mesh_size": "mesh.size", "wall_mesh_size": "mesh.wall_size"})
+
+
+class Section(_Base):
+    """``porous:`` section.
+
+    All models: half_width: L; slip: Navier coefficient xi (.inf = no-slip);
+    mean_inflow: v0, the mean axial velocity at y = 0; points: samples across the
+    pore (viscous) or collocation points (reduced, and the FEM's inflow; spectral,
+    32 reach rounding); weissenberg_max: right end of the paper's first-order curve
+    (its denominator vanishes near g tau ~ 0.4); continuation_step: g tau step of the
+    continuations from 0 (the reduced model's, the FEM's, the grain cell's).
+
+    ``model: fem``: ``geometry`` pore (:mod:`.pore_fem`) or grains (:mod:`.grain_cell`,
+    with ``grains:``); for the pore, ``drive`` through_flow (the reduced model's
+    developed inflow at y = 0) or dead_end (v = 0 there, filled by growth alone),
+    ``outlet`` developed or traction_free, ``start``: Newton's start, ``reduced`` (the
+    reduced fields at the run's g tau) or ``continuation`` (the FEM's own continuation
+    from g tau = 0, each step started from the previous FEM state: reaches further
+    towards the end of the steady branch, see the README); ``mesh:`` and ``fem:`` as
+    in every FEM scene (sizes; discretisation).
+    """
+
+    half_width: PositiveNumber = 1.0
+    slip: float = math.inf
+    mean_inflow: NonNegativeNumber = 1.0
+    points: int = 32
+    weissenberg_max: PositiveNumber = 0.35
+    continuation_step: PositiveNumber = 0.02
+    geometry: Geometry = "pore"
+    drive: Drive = "through_flow"
+    outlet: Outlet = "developed"
+    start: Start = "reduced"
+    grains: GrainsSection = Field(default_factory=GrainsSection)
+    mesh: PoreMeshSection = Field(default_factory=PoreMeshSection)
+    fem: PoreFEMSection = Field(default_factory=PoreFEMSection)
+
+
+def check(config) -> tuple[str, str] | None:
+    section = config.porous
+    if not section.slip > 0:
+        return "porous.slip", f"expected a number > 0 or .inf (no-slip), got {section.slip!r}"
+    if section.points < 8:
+        return "porous.points", f"expected an integer >= 8, got {section.points}"
+    if not config.growth.expression.is_constant or config.growth.expression.value() < 0:
+        return "growth.rate", "the porous scene needs a uniform growth rate >= 0 (a number)"
+    material = config.material.to_material()
+    if len(material.modes) != 1:
+        return "material.modes", "the porous scene models one Maxwell mode"
+    if math.isinf(material.modes[0].viscosity):
+        return "material.tau", "a pore needs a finite viscosity eta = mu tau (tau < .inf)"
+    if (config.model or DEFAULT_MODEL) == "fem" and section.geometry == "grains":
+        return _check_grains(config)
+    return None
+
+
+def _check_grains(config) -> tuple[str, str] | None:
+    """The grains lie inside the cell, apart, and leave grain-free bands for k_cell."""
+    W, length = config.porous.half_width, config.porous.mesh.length
+    grains = config.porous.grains
+    key = "porous.grains"
+    if (grains.positions is None) == (grains.porosity is None):
+        return key, "give either positions: [[x, y, r], ...] or porosity (with radius)"
+    if grains.porosity is not None:
+        if grains.porosity >= 1:
+            return f"{key}.porosity", f"expected a number in (0, 1), got {grains.porosity:g}"
+        if grains.radius is None:
+            return f"{key}.radius", "a random packing needs the grain radius"
+    for k, (x, y, r) in enumerate(grains.positions or []):
+        if not (r > 0 and abs(x) + r < W and r < y < length - r):
+            return f"{key}.positions.{k}", (f"grain ({x:g}, {y:g}, {r:g}) is not inside the "
+                                            f"cell |x| < {W:g}, 0 < y < {length:g}")
+        for j, (x2, y2, r2) in enumerate(grains.positions[:k]):
+            if math.hypot(x - x2, y - y2) <= r + r2:
+                return f"{key}.positions.{k}", f"grain {k} overlaps grain {j}"
+    from .grain_cell import grain_cell_parameters
+
+    try:
+        grain_cell_parameters(config)
+    except ValueError as error:
+        return key, str(error)
+    return None
