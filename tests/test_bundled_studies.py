@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import h5py
+import pytest
 import numpy as np
 
 from conftest import run_cli
@@ -104,6 +105,7 @@ def test_stokes_slip_on_a_mesh_gives_k0(tmp_path):
     assert (out / "run_fields.xdmf").exists()
 
 
+@pytest.mark.mpi
 def test_channel_fem_serial_and_two_ranks(tmp_path):
     """The FEM transition study, shortened: BDF2 at dt = 0.05 within 1e-3 of the closed
     form, and mpirun -n 2 gives the serial numbers to solver tolerance."""

@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 import ufl
 from dolfinx import fem
 from mpi4py import MPI
@@ -67,6 +68,7 @@ def pore_numbers() -> dict[str, list[float]]:
     return numbers
 
 
+@pytest.mark.mpi
 def test_two_ranks_reproduce_serial_numbers():
     """Every number within 1e-8 (relative to the largest value of its series) of serial."""
     serial = {"channel": channel_numbers(), "pore": pore_numbers()}

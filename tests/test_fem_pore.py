@@ -22,7 +22,9 @@ from petsc4py import PETSc
 from viscogrow import compat
 from viscogrow.fem import FEMDivergence
 from viscogrow.fem.pore import PoreFEMParameters, continue_pore_fem, solve_pore_fem
-from viscogrow.geometry.grains import grain_forces, grains_mesh, porosity, random_grains
+from viscogrow.fem.grain_cell import grain_forces
+from viscogrow.geometry.grains import grains_mesh
+from viscogrow.geometry.packing import porosity, random_grains
 from viscogrow.reduced.pore import continue_in_gtau
 from viscogrow.reference import darcy_permeability
 

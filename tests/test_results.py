@@ -106,6 +106,7 @@ def test_killed_sweep_leaves_a_readable_incomplete_file(tmp_path):
     assert (out / "config.yaml").exists()
 
 
+@pytest.mark.mpi
 def test_sweep_under_mpirun_matches_serial(cli, tmp_path):
     study = tmp_path / "sweep.yaml"
     study.write_text(CHANNEL.replace("time: {end: 40}", "time: {end: 10}")

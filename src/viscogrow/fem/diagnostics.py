@@ -1,4 +1,5 @@
-"""Scalar diagnostics of a state: domain and boundary means, probe values.
+"""Scalar diagnostics of a state: domain and boundary means, probe values
+(:class:`viscogrow.fem.measure.PointSampler`).
 
 All integrals come from one compiled form: with psi the test function of a
 vector DG0 space with one component per quantity,
@@ -17,6 +18,7 @@ from dolfinx import fem
 from mpi4py import MPI
 
 from viscogrow import compat
+from viscogrow.fem.measure import PointSampler
 from viscogrow.fem.spaces import PRESSURE, VELOCITY
 
 COMPONENTS = {"xx": (0, 0), "xy": (0, 1), "yy": (1, 1)}
@@ -59,14 +61,9 @@ class Diagnostics:
         self.form = fem.form(integrand)
         self.size = size
         self.owned_cells = mesh.topology.index_map(mesh.topology.dim).size_local
-        self.probe_points = np.array([[px, py, 0.0] for px, py in problem.probes]).reshape(-1, 3)
-        self.probe_cells = (compat.cells_containing(mesh, self.probe_points)
-                            if len(self.probe_points) else np.zeros(0, dtype=np.int32))
-        # each probe is evaluated by the lowest rank that holds it
-        self.probe_owner = np.where(self.probe_cells >= 0, mesh.comm.rank, mesh.comm.size)
-        mesh.comm.Allreduce(MPI.IN_PLACE, self.probe_owner, op=MPI.MIN)
-        if np.any(self.probe_owner == mesh.comm.size):
-            missing = self.probe_points[self.probe_owner == mesh.comm.size]
+        self.probes_at = PointSampler(mesh, problem.probes)
+        if np.any(self.probes_at.outside):
+            missing = self.probes_at.points[self.probes_at.outside]
             raise ValueError(f"probe points outside the mesh: {missing[:, :2].tolist()}")
 
     def integrals(self) -> dict[str, float]:
@@ -93,22 +90,13 @@ class Diagnostics:
 
         The stresses hold the stored components (xx, xy, yy). The solvent
         stress is left out of the probe sigma (it needs grad v)."""
-        if not len(self.probe_points):
+        if not len(self.probes_at.points):
             return {}
-        comm = self.mesh.comm
-        mine = self.probe_owner == comm.rank
-        local = np.zeros((len(self.probe_points), 1 + 3 * len(stresses)))
-        if np.any(mine):
-            points, cells = self.probe_points[mine], self.probe_cells[mine]
-            local[mine, 0] = pressure.eval(points, cells).reshape(-1)
-            for k, S in enumerate(stresses):
-                local[mine, 1 + 3 * k:4 + 3 * k] = S.eval(points, cells).reshape(-1, 3)
-        data = comm.allreduce(local, op=MPI.SUM)
+        pressures = self.probes_at(pressure)[:, 0]
+        components = [self.probes_at(S) for S in stresses]  # (xx, xy, yy) per point
         values = {}
-        for index, row in enumerate(data):
-            p = row[0]
-            tensors = [row[[1 + 3 * k + c for c in (0, 1, 1, 2)]].reshape(2, 2)
-                       for k in range(len(stresses))]
+        for index, p in enumerate(pressures):
+            tensors = [S[index][[0, 1, 1, 2]].reshape(2, 2) for S in components]
             total = sum(tensors)
             values[f"probe{index}_p"] = p
             for name, (i, j) in COMPONENTS.items():

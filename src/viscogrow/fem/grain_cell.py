@@ -66,7 +66,7 @@ int w' dA != 0, so it would depend on the pressure level. The window-mean
 gradient int dp/dy dA would not either: it misses the pressure (form) drag of the
 grains, int_grains p n ds. k_cell is reported with k0 of the empty channel.
 
-Forces: F_k = -int_{grain k} sigma n ds (:func:`viscogrow.geometry.grains.grain_forces`),
+Forces: F_k = -int_{grain k} sigma n ds (:func:`grain_forces`),
 drag F_y along the flow, lift F_x, per unit length out of the plane. For creeping
 Newtonian flow past a cylinder of radius R on the axis of a channel of half-width
 2R (no-slip), drag/(eta v0) = 132.358 (Hulsen, Fattal & Kupferman 2005);
@@ -83,10 +83,13 @@ from mpi4py import MPI
 
 from viscogrow.expressions import Expression
 from viscogrow.fem.conformation import continuation_start
-from viscogrow.fem.pore import WINDOW_QUADRATURE_DEGREE, domain_integral
+from viscogrow.fem.pore import WINDOW_QUADRATURE_DEGREE
 from viscogrow.fem.problem import BoundaryCondition, FEMProblem
 from viscogrow.fem.stepping import FEMDivergence, solve_fem
-from viscogrow.geometry.grains import grain_forces, grains_mesh, porosity, random_grains
+from viscogrow.fem.measure import boundary_force, integrate
+from viscogrow.fem.spaces import as_symmetric_tensor
+from viscogrow.geometry.grains import grains_mesh
+from viscogrow.geometry.packing import porosity, random_grains
 from viscogrow.material import Material, MaxwellMode, growth_time_scale
 from viscogrow.reference import darcy_permeability
 
@@ -231,9 +234,9 @@ def cell_permeability(mesh, velocity, pressure, stress, bands) -> dict[str, floa
         in_second, falling[0], ufl.conditional(ufl.And(y >= b1, y <= a2), 1.0, 0.0)))
     slope = ufl.conditional(in_first, rising[1], ufl.conditional(in_second, falling[1], 0.0))
     dx = ufl.dx(domain=mesh, metadata={"quadrature_degree": WINDOW_QUADRATURE_DEGREE})
-    flux = domain_integral(mesh, velocity[1] * weight * dx)
-    return {"k_cell": flux / domain_integral(mesh, pressure * slope * dx),
-            "k_cell_stress": -flux / domain_integral(mesh, (stress[2] - pressure) * slope * dx)}
+    flux = integrate(mesh, velocity[1] * weight * dx)
+    return {"k_cell": flux / integrate(mesh, pressure * slope * dx),
+            "k_cell_stress": -flux / integrate(mesh, (stress[2] - pressure) * slope * dx)}
 
 
 def continuation_times(params: GrainCellParameters) -> list[float]:
@@ -241,6 +244,15 @@ def continuation_times(params: GrainCellParameters) -> list[float]:
     step = params.continuation_step / (params.growth_rate if params.growth_rate > 0 else 1.0)
     count = math.ceil(params.relaxation_time / step - 1e-9)
     return [params.relaxation_time * k / count for k in range(count + 1)] if count else [0.0]
+
+
+def grain_forces(mesh, facet_tags, names: dict[str, int], pressure, stresses) -> dict:
+    """{grain name: (drag F_y, lift F_x)} of F = -int sigma n ds over each grain,
+    sigma = sum_i S_i - p I (``stresses``: the modes' 3-component Functions), n the
+    fluid's outward normal (:func:`viscogrow.fem.measure.boundary_force`)."""
+    sigma = sum(as_symmetric_tensor(S) for S in stresses) - pressure * ufl.Identity(2)
+    return {name: boundary_force(mesh, facet_tags, tag, sigma)[::-1]
+            for name, tag in names.items() if name.startswith("grain_")}
 
 
 def solve_grain_cell(params: GrainCellParameters, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:

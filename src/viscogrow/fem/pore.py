@@ -91,6 +91,7 @@ from scipy.interpolate import BarycentricInterpolator
 from viscogrow import compat
 from viscogrow.expressions import Expression
 from viscogrow.fem.conformation import continuation_start
+from viscogrow.fem.measure import integrate, sample
 from viscogrow.fem.problem import BoundaryCondition, FEMProblem
 from viscogrow.fem.stepping import FEMDivergence, solve_fem
 from viscogrow.geometry import channel_mesh
@@ -245,11 +246,6 @@ def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
     return problem, reduced
 
 
-def domain_integral(mesh, form) -> float:
-    """The integral of a scalar UFL form over the whole mesh, summed over the ranks."""
-    return mesh.comm.allreduce(fem.assemble_scalar(fem.form(form)), op=MPI.SUM)
-
-
 def measure_permeability(mesh, velocity, pressure, stress, window) -> dict[str, float]:
     """k_multiplier and k_stress in the window (y1, y2) by the weighted integrals of the
     module docstring; ``stress`` is the total excess stress (a 3-component Function)."""
@@ -261,23 +257,11 @@ def measure_permeability(mesh, velocity, pressure, stress, window) -> dict[str, 
     slope = ufl.conditional(inside, 4 * distance**3 * (y1 + y2 - 2 * y), 0.0)
     # the window cuts cells: a high fixed degree integrates the C^3 kink of w accurately
     dx = ufl.dx(domain=mesh, metadata={"quadrature_degree": WINDOW_QUADRATURE_DEGREE})
-    flux = domain_integral(mesh, velocity[1] * weight * dx)
-    pressure_gradient = -domain_integral(mesh, pressure * slope * dx)  # int dp/dy w
+    flux = integrate(mesh, velocity[1] * weight * dx)
+    pressure_gradient = -integrate(mesh, pressure * slope * dx)  # int dp/dy w
     # int dsigma_yy/dy w
-    stress_gradient = -domain_integral(mesh, (stress[2] - pressure) * slope * dx)
+    stress_gradient = -integrate(mesh, (stress[2] - pressure) * slope * dx)
     return {"k_multiplier": -flux / pressure_gradient, "k_stress": flux / stress_gradient}
-
-
-def sample(mesh, function, points: np.ndarray) -> np.ndarray:
-    """Values of ``function`` at the (N, 2) ``points``, on every rank."""
-    samples = np.column_stack([points, np.zeros(len(points))])
-    cells = compat.cells_containing(mesh, samples)
-    mine = cells >= 0
-    local = np.zeros((len(points), function.function_space.num_sub_spaces or 1))
-    local[mine] = function.eval(samples[mine], cells[mine])
-    # a point on a partition boundary is found by several ranks: average their values
-    counts = mesh.comm.allreduce(mine.astype(float), op=MPI.SUM)
-    return mesh.comm.allreduce(local, op=MPI.SUM) / counts[:, None]
 
 
 def velocity_profile(mesh, velocity, half_width: float, height: float, points: int):

@@ -56,6 +56,7 @@ from viscogrow.fem.checkpoint import read_checkpoint, remove_checkpoint, write_c
 from viscogrow.fem.diagnostics import Diagnostics
 from viscogrow.fem.fields import FieldWriter
 from viscogrow.fem.forms import TimeLevel, growing_maxwell_forms
+from viscogrow.fem.measure import integrate
 from viscogrow.fem.conformation import log_conformation_values, stress_values
 from viscogrow.fem.newton import NewtonSolver
 from viscogrow.fem.problem import FEMProblem, FEMResult
@@ -176,8 +177,7 @@ class TimeStepper:
         self.fields = _Fields(W, self.number_of_modes, _log_conformation_moduli(problem))
         if not self.dirichlet.fixes_pressure:
             self.pressure_integral = fem.form(ufl.split(self.w)[PRESSURE] * ufl.dx)
-            self.area = mesh.comm.allreduce(fem.assemble_scalar(
-                fem.form(fem.Constant(mesh, 1.0) * ufl.dx(domain=mesh))), op=MPI.SUM)
+            self.area = integrate(mesh, fem.Constant(mesh, 1.0) * ufl.dx(domain=mesh))
         _assign_initial_state(problem, W, self.w)
         self.w_old.x.array[:] = self.w.x.array
         self.stress_levels = _StressLevels(W, self.number_of_modes)
@@ -219,8 +219,7 @@ class TimeStepper:
         self.dirichlet.update()
         iterations = self.solver.solve()
         if not self.dirichlet.fixes_pressure:
-            mean = self.mesh.comm.allreduce(fem.assemble_scalar(self.pressure_integral),
-                                            op=MPI.SUM) / self.area
+            mean = integrate(self.mesh, self.pressure_integral) / self.area
             self.w.x.array[self.fields.dofs[PRESSURE]] -= mean
         return iterations
 
