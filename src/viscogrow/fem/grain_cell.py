@@ -20,8 +20,9 @@ units (1/g, else tau, else 1), solved by Newton's method. Newton from a cold sta
 converges only at small tau, so the run is continued in tau from the growing Stokes
 fluid (tau = 0, one linear solve) in increments of ``continuation_step`` in g tau
 (in tau when g = 0), each step started from the previous solution; a failed step is
-bisected; after ``continuation_retries`` such retries in all the branch ends at the last
-converged tau and :class:`GrainCellDivergence` carries it.
+halved (:func:`viscogrow.continuation.continue_branch`); after ``continuation_retries``
+halvings in a row the branch ends at the last converged tau and
+:class:`GrainCellDivergence` carries it.
 
 Where it ends, measured (no-slip, W = 1, v0 = 1, g = 1, h = 0.25 inside, 0.05 on the
 grains, the bundled studies): the single grain r = 0.3 at mid-length of l = 4 up to
@@ -81,6 +82,7 @@ import numpy as np
 import ufl
 from mpi4py import MPI
 
+from viscogrow.continuation import StepFailed, continue_branch
 from viscogrow.expressions import Expression
 from viscogrow.fem.conformation import continuation_start
 from viscogrow.fem.pore import WINDOW_QUADRATURE_DEGREE
@@ -269,33 +271,32 @@ def solve_grain_cell(params: GrainCellParameters, comm: MPI.Comm = MPI.COMM_WORL
                                           params.mesh_size, params.grain_mesh_size,
                                           params.grading_distance, comm=comm)
     bands = params.measuring_bands
-    taus, k_cells, iterations = [], [], 0
-    result, done, failures = None, 0.0, []
-    pending = continuation_times(params)
-    while pending:
-        tau = pending[0]
-        start = None if result is None else (result.velocity, continuation_start(
-            result.stresses[0], done, tau, params.stress_formulation))
+
+    def solve(tau, previous):
+        start = None if previous is None else (previous.solution.velocity, continuation_start(
+            previous.solution.stresses[0], previous.parameter, tau, params.stress_formulation))
         try:
-            result = solve_fem(grain_cell_problem(replace(params, relaxation_time=tau),
-                                                  mesh, facet_tags, names, start))
+            return solve_fem(grain_cell_problem(replace(params, relaxation_time=tau),
+                                                mesh, facet_tags, names, start))
         except FEMDivergence as error:
-            failures.append(f"{tau:.4g}")
-            if not taus or len(failures) > params.continuation_retries:
-                branch = {"relaxation_time": np.array(taus), "k_cell": np.array(k_cells)}
-                raise GrainCellDivergence(
-                    f"the continuation in tau ends at tau = {done:.4g} (g tau = "
-                    f"{params.growth_rate * done:.4g}): Newton failed at tau = "
-                    f"{', '.join(failures)} ({error})", branch) from None
-            pending.insert(0, (done + tau) / 2)
-            continue
-        pending.pop(0)
-        done = tau
-        iterations += int(result.diagnostics["newton_iterations"].sum())
-        taus.append(tau)
-        permeabilities = cell_permeability(mesh, result.velocity, result.pressure,
-                                           result.stresses[0], bands)
-        k_cells.append(permeabilities["k_cell"])
+            raise StepFailed(str(error)) from None
+
+    continued = continue_branch(solve, continuation_times(params),
+                                max_halvings=params.continuation_retries)
+    taus = continued.parameters
+    k_cells = [cell_permeability(mesh, result.velocity, result.pressure, result.stresses[0],
+                                 bands)["k_cell"] for result in continued.solutions]
+    if not continued.complete:
+        done = taus[-1] if taus else 0.0
+        raise GrainCellDivergence(
+            f"the continuation in tau ends at tau = {done:.4g} (g tau = "
+            f"{params.growth_rate * done:.4g}): Newton failed at tau = "
+            f"{continued.failed_at:.4g} ({continued.failure})",
+            {"relaxation_time": np.array(taus), "k_cell": np.array(k_cells)})
+    result = continued.solutions[-1]
+    permeabilities = cell_permeability(mesh, result.velocity, result.pressure,
+                                       result.stresses[0], bands)
+    iterations = sum(int(r.diagnostics["newton_iterations"].sum()) for r in continued.solutions)
     k0 = darcy_permeability(params.half_width, params.viscosity, params.slip)
     return {
         **permeabilities, "k0": k0, "k_ratio": k_cells[-1] / k0,

@@ -90,6 +90,7 @@ from scipy.interpolate import BarycentricInterpolator
 
 from viscogrow import compat
 from viscogrow.expressions import Expression
+from viscogrow.continuation import StepFailed, continue_branch
 from viscogrow.fem.conformation import continuation_start
 from viscogrow.fem.measure import integrate, sample
 from viscogrow.fem.problem import BoundaryCondition, FEMProblem
@@ -339,7 +340,7 @@ def continue_pore_fem(params: PoreFEMParameters, branch: list[PoreSolution],
     :func:`viscogrow.reduced.pore.continue_in_gtau`), Newton started from the FEM state
     at the previous g tau and, if that fails, from the reduced fields. A step where both
     fail is halved (a reduced solution at the midpoint, started from the previous one),
-    up to ``bisections`` times in a row.
+    up to ``bisections`` times in a row (:func:`viscogrow.continuation.continue_branch`).
 
     The reduced fields are the developed state, not the flow near a closed end or a
     free outlet: a poor start for the dead-end cavity (which from the reduced start
@@ -348,45 +349,32 @@ def continue_pore_fem(params: PoreFEMParameters, branch: list[PoreSolution],
     g tau = 0, a large step is better started from the reduced fields.) The inflow
     stays the reduced one.
 
-    Returns the results (:func:`solve_pore_fem`, each with its ``weissenberg`` g tau),
-    the inserted midpoints included, up to the first g tau where the halvings are used
-    up, and that failure's message (None if the whole branch converged)."""
+    Returns the results (:func:`solve_pore_fem`, each with its ``weissenberg`` g tau
+    and its ``reduced`` solution), the inserted midpoints included, up to the first
+    g tau where the halvings are used up, and that failure's message (None if the
+    whole branch converged)."""
     mesh = pore_mesh(params, comm)
-    results, previous, pending, halvings = [], None, list(branch), 0
-    while pending:
-        solution = pending[0]
-        step = replace(params, relaxation_time=solution.parameters.relaxation_time)
-        result, failure = _solve_continued(step, solution, comm, mesh, previous)
-        if result is None:
-            if previous is None or halvings == bisections:
-                return results, failure
-            last = previous[1]
-            middle = solve_pore(replace(last.parameters, relaxation_time=(
-                last.parameters.relaxation_time + step.relaxation_time) / 2), last)
-            if not middle.converged:
-                return results, failure
-            pending.insert(0, middle)
-            halvings += 1
-            continue
-        pending.pop(0)
-        result["weissenberg"] = solution.parameters.gtau
-        results.append(result)
-        previous, halvings = (result, solution), 0
-    return results, None
+    reduced_at = {solution.parameters.relaxation_time: solution for solution in branch}
 
-
-def _solve_continued(params: PoreFEMParameters, solution: PoreSolution, comm, mesh, previous):
-    """(result, None) from the previous FEM state's start or the reduced one, else
-    (None, the failure)."""
-    starts = [None]
-    if previous is not None:
-        result, reduced = previous
-        starts.insert(0, (result["velocity"], continuation_start(
-            result["stress"], reduced.parameters.relaxation_time, params.relaxation_time,
-            params.stress_formulation)))
-    for start in starts:
+    def solve(tau, previous):
+        step = replace(params, relaxation_time=tau)
+        if previous is None:
+            start = None
+            reduced = reduced_at.get(tau) or solve_pore(step.reduced)
+        else:
+            last = previous.solution
+            start = (last["velocity"], continuation_start(
+                last["stress"], previous.parameter, tau, params.stress_formulation))
+            reduced = reduced_at.get(tau) or solve_pore(
+                replace(last["reduced"].parameters, relaxation_time=tau), last["reduced"])
+        if not reduced.converged:
+            raise StepFailed(f"g tau = {reduced.parameters.gtau:g}: {reduced.message}")
+        reduced_at[tau] = reduced  # a midpoint's, for the fallback start
         try:
-            return solve_pore_fem(params, solution, comm, mesh, start), None
+            result = solve_pore_fem(step, reduced, comm, mesh, start)
         except FEMDivergence as error:
-            failure = f"g tau = {solution.parameters.gtau:g}: {error}"
-    return None, failure
+            raise StepFailed(f"g tau = {reduced.parameters.gtau:g}: {error}") from None
+        return {**result, "weissenberg": reduced.parameters.gtau, "reduced": reduced}
+
+    continued = continue_branch(solve, list(reduced_at), fallback=True, max_halvings=bisections)
+    return continued.solutions, None if continued.complete else str(continued.failure)

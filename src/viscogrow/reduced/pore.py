@@ -70,6 +70,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import BarycentricInterpolator
 
+from ..continuation import StepFailed, continue_branch
 from ..material import MaxwellMode, growth_time_scale
 from ..reference import darcy_permeability
 
@@ -433,10 +434,11 @@ def continue_in_gtau(params: PoreParameters, gtau_values: Sequence[float],
     """Solutions along increasing g tau (tau varied at fixed g > 0), each Newton
     started from the previous one.
 
-    When a value fails, the interval from the last steady state is bisected
-    (to ``min_step``), each trial started from the closest steady state, and
-    the value retried from there: a step that was only too large is
-    recovered, and otherwise the end of the branch is located. The list holds one converged solution per
+    When a value fails, the step from the last steady state is halved
+    (:func:`viscogrow.continuation.continue_branch`, down to ``min_step``), each
+    trial started from the closest steady state, and the value retried from there:
+    a step that was only too large is recovered, and otherwise the end of the
+    branch is located to ``min_step``. The list holds one converged solution per
     value reached; if the branch ends, a last, unconverged solution follows at
     the first value not reached, its ``message`` giving where and why:
 
@@ -455,32 +457,25 @@ def continue_in_gtau(params: PoreParameters, gtau_values: Sequence[float],
         raise ValueError(f"gtau_values: expected increasing numbers >= 0, got {gtau_values!r}")
     if params.growth_rate == 0 and any(value > 0 for value in gtau_values):
         raise ValueError("growth_rate: expected a number > 0 to vary g tau, got 0")
-    solutions: list[PoreSolution] = []
-    last, last_gtau = None, None
-    for target in gtau_values:
-        solution = solve_pore(_at_gtau(params, target), last)
-        if not solution.converged and last is not None:
-            # bisect between the last steady state and the failure, each trial
-            # started from the closest steady state found so far
-            low, high, failure = last_gtau, target, solution
-            while high - low > min_step:
-                middle = 0.5 * (low + high)
-                trial = solve_pore(_at_gtau(params, middle), last)
-                if trial.converged:
-                    last, low = trial, middle
-                else:
-                    high, failure = middle, trial
-            solution = solve_pore(_at_gtau(params, target), last)  # a step too large only?
-            if not solution.converged:
-                solutions.append(replace(solution, message=(
-                    f"no steady state beyond g tau = {low:.4f} (located to {min_step:g}): "
-                    f"{_diagnosis(failure, last)}")))
-                return solutions
-        elif not solution.converged:
-            solutions.append(replace(solution, message=f"no steady state: {_diagnosis(solution, None)}"))
-            return solutions
-        solutions.append(solution)
-        last, last_gtau = solution, target
+
+    def solve(gtau, previous):
+        solution = solve_pore(_at_gtau(params, gtau), previous and previous.solution)
+        if not solution.converged:
+            raise StepFailed(solution.message, solution)
+        return solution
+
+    # the halvings' midpoints are starts only: one solution per value of gtau_values
+    branch = continue_branch(solve, gtau_values, min_step=min_step)
+    solutions = [point.solution for point in branch.points if not point.inserted]
+    if not branch.complete:
+        failure = branch.failure.attempt
+        if branch.points:
+            last = branch.points[-1]
+            message = (f"no steady state beyond g tau = {last.parameter:.4f} (located to "
+                       f"{min_step:g}): {_diagnosis(failure, last.solution)}")
+        else:
+            message = f"no steady state: {_diagnosis(failure, None)}"
+        solutions.append(replace(failure, message=message))
     return solutions
 
 

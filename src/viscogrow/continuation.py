@@ -1,0 +1,95 @@
+"""Natural-parameter continuation with step halving: one routine for every branch.
+
+    branch = continue_branch(solve, targets, max_halvings=3)
+
+walks the increasing parameter values ``targets`` (g tau, or tau at fixed g).
+At each value p it calls ``solve(p, previous)``, ``previous`` being the last
+:class:`BranchPoint` reached (None before the first), whose solution is the
+natural start for Newton's method at p. ``solve`` returns the solution at p or
+raises :class:`StepFailed`. With ``fallback``, a failure from the previous
+solution is retried as ``solve(p, None)``: the caller's own start (e.g. a reduced
+model's fields).
+
+A value that fails is approached by halving: the midpoint between the last
+value reached and p is tried first (and kept on the branch, marked
+``inserted``), then p again from there. Halving stops the branch when it has
+been done ``max_halvings`` times in a row, or when the gap to the last value
+reached is at most ``min_step`` (which locates the end of a branch to
+``min_step``). The branch so far, the value not reached and the reason are
+returned, never raised: where a branch ends is a result.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Optional, Sequence
+
+
+class StepFailed(Exception):
+    """``solve`` could not reach a parameter value: ``str(error)`` says why,
+    ``attempt`` holds what the failed solve left (e.g. an unconverged solution)."""
+
+    def __init__(self, reason: str, attempt: Any = None):
+        super().__init__(reason)
+        self.attempt = attempt
+
+
+@dataclass
+class BranchPoint:
+    parameter: float
+    solution: Any
+    inserted: bool = False  # a halving's midpoint, not one of the targets
+
+
+@dataclass
+class Branch:
+    points: list[BranchPoint] = field(default_factory=list)
+    failure: Optional[StepFailed] = None  # why ``failed_at`` was not reached
+    failed_at: Optional[float] = None
+
+    @property
+    def complete(self) -> bool:
+        return self.failure is None
+
+    @property
+    def parameters(self) -> list[float]:
+        return [point.parameter for point in self.points]
+
+    @property
+    def solutions(self) -> list:
+        return [point.solution for point in self.points]
+
+
+def continue_branch(solve: Callable[[float, Optional[BranchPoint]], Any],
+                    targets: Sequence[float], *, fallback: bool = False,
+                    max_halvings: Optional[int] = None, min_step: float = 0.0) -> Branch:
+    """The branch through ``targets`` (module docstring)."""
+    targets = [float(value) for value in targets]
+    if not targets or any(b <= a for a, b in zip(targets, targets[1:])):
+        raise ValueError(f"targets: expected increasing parameter values, got {targets!r}")
+    branch, pending, halvings = Branch(), [(value, False) for value in targets], 0
+    while pending:
+        parameter, inserted = pending[0]
+        previous = branch.points[-1] if branch.points else None
+        try:
+            solution = _attempt(solve, parameter, previous, fallback)
+        except StepFailed as failure:
+            if (previous is None or parameter - previous.parameter <= min_step
+                    or (max_halvings is not None and halvings >= max_halvings)):
+                branch.failure, branch.failed_at = failure, parameter
+                return branch
+            pending.insert(0, ((previous.parameter + parameter) / 2, True))
+            halvings += 1
+            continue
+        pending.pop(0)
+        branch.points.append(BranchPoint(parameter, solution, inserted))
+        halvings = 0
+    return branch
+
+
+def _attempt(solve, parameter: float, previous: Optional[BranchPoint], fallback: bool):
+    try:
+        return solve(parameter, previous)
+    except StepFailed:
+        if not fallback or previous is None:
+            raise
+    return solve(parameter, None)
