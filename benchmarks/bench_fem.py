@@ -12,14 +12,15 @@ step, error. Then the 2-rank speed-up on the largest mesh.
   g tau = 0.5); error = max over the run of |sigma_xx - closed form| on the wall,
   relative to max |closed form|. The fields lie in the discrete spaces, so this
   is the time error alone.
-- manufactured: the trigonometric solution of ``viscogrow.fem.manufactured``
-  (Oldroyd-B, eta_s = eta, on [-1, 1] x [0, 1]); error = relative L2 error of S
-  at the final time. Its S is linear in t, so this is the spatial error alone.
+- manufactured: the smooth solution of ``viscogrow.fem.manufactured``
+  (Oldroyd-B, eta_s = eta, on [-1, 1] x [0, 1] with an inflow, a Navier-slip wall and
+  two traction boundaries); error = relative L2 error of S at the final time. Its S
+  is linear in t, so this is the spatial error alone.
 
 Each run takes 4 steps; time and iterations are averages over the BDF2 steps
 2..4 (step 1 is the Richardson-Euler start, three solves). The time step
-follows the mesh, dt = C h (C = 0.25 for the channel, 0.4 for the manufactured
-solution, i.e. a Courant number |v| dt / h of about 0.25): the field split's
+follows the mesh, dt = C h (C = 0.25 for the channel, 0.15 for the manufactured
+solution, whose |v| reaches 1.6: a Courant number |v| dt / h of about 0.25): the field split's
 eta_eff preconditioner assumes mass-dominated stresses, and refining h at a
 fixed dt raises the Courant number; ``--fixed-dt`` keeps the coarsest mesh's dt
 on every mesh to show that effect.
@@ -42,7 +43,7 @@ from mpi4py import MPI  # noqa: E402
 
 from viscogrow.expressions import Expression  # noqa: E402
 from viscogrow.fem import BoundaryCondition, FEMProblem, solve_fem  # noqa: E402
-from viscogrow.fem.manufactured import ManufacturedSolution, trigonometric_fields  # noqa: E402
+from viscogrow.fem.manufactured import ManufacturedSolution, smooth_fields  # noqa: E402
 from viscogrow.geometry import channel_mesh  # noqa: E402
 from viscogrow.material import Material, MaxwellMode  # noqa: E402
 from viscogrow.reference import channel_sigma_xx  # noqa: E402
@@ -54,7 +55,7 @@ MESH_SIZES = {  # case: (full, --quick)
     "channel": ((0.2, 0.1, 0.05), (0.4, 0.2, 0.1)),
     "manufactured": ((0.125, 0.0625, 0.03125), (0.25, 0.125, 0.0625)),
 }
-COURANT_DT = {"channel": 0.25, "manufactured": 0.4}  # dt / h
+COURANT_DT = {"channel": 0.25, "manufactured": 0.15}  # dt / h
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
            "OMPI_MCA_rmaps_base_oversubscribe": "1"}
 
@@ -75,7 +76,7 @@ def channel_run(mesh_size: float, dt: float, linear_solver: str, on_step):
 
 def manufactured_run(mesh_size: float, dt: float, linear_solver: str, on_step):
     mesh, facet_tags, names = channel_mesh(1.0, 1.0, mesh_size)
-    solution = ManufacturedSolution(trigonometric_fields(),
+    solution = ManufacturedSolution(smooth_fields(scales=(1.0,)),
                                     Material((MAXWELL,), solvent_viscosity=1.0))
     result = solve_fem(solution.problem(mesh, facet_tags, names, end_time=STEPS * dt, dt=dt,
                                         linear_solver=linear_solver), on_step=on_step)

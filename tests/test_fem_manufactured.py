@@ -1,20 +1,25 @@
-"""The FEM solver against manufactured solutions (``viscogrow.fem.manufactured``).
+"""The FEM solver against manufactured solutions whose forcing sympy derives from the
+model as DESIGN.md §2 writes it (``viscogrow.fem.manufactured``, not ``forms.py``).
 
-Every term of the model acts: advection v.grad S (rotating flow with inflow
-through x = -1), the upper-convected terms K S + S K^T and a non-uniform,
-time-dependent growth rate g(x, y, t) = div v. The exact velocity is prescribed
-on the whole boundary and the exact stress enters where v.n < 0.
+Every term acts at once, over >= 10 time steps: a non-uniform, time-dependent growth
+rate g(x, y, t) = div v, advection by a rotating flow, the upper-convected terms
+K S + S K^T with K = L - g/2 I, two modes (Maxwell mu = 1, tau = 0.5 and elastic
+mu = 2, tau = inf), a solvent (eta_s = 0.3), substrate drag (Gamma = 0.5) towards a
+moving substrate v_s(x, t) != 0, and the four kinds of boundary data: an inflow at
+x = -1 (where the exact stress enters through the upwind term), a Navier-slip bottom
+(xi = 2, with its tangential traction data) and traction boundaries at x = 1 and
+y = 1 (sigma n = exact sigma n, which also fixes the pressure level: p is compared
+without removing its mean).
 
-- fields inside the discrete spaces (v in P2, p in P1, S in DG1) with S linear
-  in t are reproduced to solver precision, for Maxwell, viscous and elastic
-  modes with a solvent at once (an exact check of the weak form against the
-  sympy derivation of the forcing);
-- smooth fields: spatial rates on four meshes, for Oldroyd-B and for UCM;
-- polynomial-in-space fields with S ~ sin 2t: temporal orders of Euler and BDF2
-  (the spatial error is zero there, so the whole error is the time error).
+- fields inside the discrete spaces (v in P2, p in P1, S in P1) with S linear in t
+  are reproduced to solver precision, DG stresses with upwind fluxes and CG stresses
+  with SUPG, for three modes (a viscous one added);
+- smooth fields (S linear in t, so the error is the spatial one): rates on four
+  meshes, DG stresses, DG log-conformation (a non-uniform stress) and CG with SUPG;
+- polynomial fields with S ~ sin 2t: the temporal orders of Euler and BDF2.
 
-Meshes are Gmsh's unstructured triangulations of [-1, 1] x [0, 1]; rates use
-the mean element size sqrt(area / cells) (``mesh_spacing``).
+Meshes are Gmsh's unstructured triangulations of [-1, 1] x [0, 1]; rates use the
+mean element size sqrt(area / cells) (``mesh_spacing``).
 """
 from __future__ import annotations
 
@@ -25,12 +30,16 @@ import pytest
 
 from viscogrow.fem import solve_fem
 from viscogrow.fem.manufactured import (ManufacturedSolution, mesh_spacing, polynomial_fields,
-                                        trigonometric_fields)
+                                        smooth_fields)
 from viscogrow.geometry import channel_mesh
 from viscogrow.material import Material, MaxwellMode
 
 NORMS = ("velocity_l2", "velocity_h1", "pressure_l2", "stress_l2")
-MAXWELL = MaxwellMode.from_parameters(mu=1.0, tau=1.0)   # g tau in [0.25, 1]
+MODES = (MaxwellMode.from_parameters(mu=1.0, tau=0.5),        # g tau up to 0.6
+         MaxwellMode.from_parameters(mu=2.0, tau=math.inf))
+MATERIAL = Material(MODES, solvent_viscosity=0.3)
+DRAG, SLIP = 0.5, 2.0
+STEPS, DT = 10, 0.05
 
 
 def mesh(size: float):
@@ -43,78 +52,88 @@ def final_errors(solution: ManufacturedSolution, domain, end_time: float, dt: fl
                                                       **options)))
 
 
-@pytest.mark.parametrize("scheme", ["euler", "bdf2"])
-def test_fields_in_the_discrete_spaces_are_exact(scheme):
-    """Maxwell + viscous (tau = 0) + elastic (tau = inf) modes and a solvent, polynomial
-    fields, S linear in t: every difference quotient is exact for S and the fields lie
-    in P2 x P1 x DG1^3, so the discrete solution is the exact one. What remains is the
-    Newton tolerance (update below 1e-9 of the solution, quadratic convergence leaves
-    ~1e-14); relative errors must stay below 1e-9."""
-    material = Material((MAXWELL, MaxwellMode.from_parameters(tau=0.0, eta=0.5),
-                         MaxwellMode.from_parameters(mu=0.5, tau=math.inf)),
-                        solvent_viscosity=0.2)
-    solution = ManufacturedSolution(polynomial_fields(3, stress_history="t"), material)
-    errors = final_errors(solution, mesh(0.5), end_time=0.3, dt=0.1, scheme=scheme)
+def test_fields_meet_the_boundary_assumptions():
+    """Both families: v.n = 0 on the Navier-slip bottom, v.n < 0 on the inflow (the
+    exact stress enters everywhere there), v.n > 0 on the traction boundaries (no
+    material enters stress-free where the exact stress is not zero), t in [0, 1]."""
+    times = np.linspace(0.0, 1.0, 21)
+    for fields in (smooth_fields(), polynomial_fields()):
+        signs = ManufacturedSolution(fields, MATERIAL, DRAG, SLIP).boundary_flux_signs(times)
+        assert signs["bottom"] == (0.0, 0.0)
+        assert signs["wall_left"][1] < 0
+        assert signs["wall_right"][0] > 0 and signs["top"][0] > 0
+
+
+@pytest.mark.parametrize("family, stabilisation", [("DG", "upwind"), ("CG", "supg")])
+def test_fields_in_the_discrete_spaces_are_exact(family, stabilisation):
+    """Maxwell + elastic + viscous (tau = 0) modes, polynomial fields, S linear in t,
+    BDF2: every difference quotient is exact for S and the fields lie in P2 x P1 x P1^3,
+    so the discrete solution is the exact one (the SUPG term is consistent: it
+    vanishes on the exact solution). What remains is the Newton tolerance (update below
+    1e-9 of the solution; quadratic convergence leaves ~1e-13, measured 1e-13 -
+    7e-13); relative errors must stay below 1e-9."""
+    material = Material(MODES + (MaxwellMode.from_parameters(tau=0.0, eta=0.5),),
+                        solvent_viscosity=0.3)
+    solution = ManufacturedSolution(polynomial_fields(scales=(1.0, 2.0, 0.5)), material,
+                                    DRAG, SLIP)
+    errors = final_errors(solution, mesh(0.5), end_time=STEPS * DT, dt=DT,
+                          stress_family=family, stabilisation=stabilisation)
     assert max(errors.values()) < 1e-9, errors
 
 
-def spatial_rates(material: Material) -> np.ndarray:
-    """Observed rates (rows: successive mesh pairs, columns: NORMS) at t = 0.2.
+# Rates of the smooth fields, columns NORMS, rows the mesh pairs (0.35, 0.25),
+# (0.25, 0.18), (0.18, 0.125) (nominal sizes), t = 0.5 after 10 BDF2 steps; measured:
+MEASURED_RATES = {
+    "stress": [[2.10, 1.48, 1.68, 1.97], [3.11, 2.26, 2.05, 2.30], [2.72, 2.28, 2.10, 2.08]],
+    "log_conformation": [[2.11, 1.48, 1.68, 1.97], [3.13, 2.26, 2.05, 2.29],
+                         [2.76, 2.28, 2.10, 2.09]],
+    "supg": [[2.27, 1.61, 1.65, 1.80], [3.13, 2.39, 2.05, 2.29], [3.00, 2.42, 2.09, 2.09]],
+}
+# and the errors on the finest mesh (h = 0.125):
+MEASURED_FINEST = {"stress": [3.66e-5, 2.30e-3, 2.47e-3, 4.31e-3],
+                   "log_conformation": [3.58e-5, 2.30e-3, 2.47e-3, 4.35e-3],
+                   "supg": [3.62e-5, 2.23e-3, 2.47e-3, 4.12e-3]}
 
-    With S = S^0(x) + t S^1(x) the BDF2 (and its Richardson-Euler start)
-    quotients are exact for S, so the time step only enters through the
-    time variation of the spatial error: at h = 1/8, dt = 0.2, 0.1 and 0.05
-    change the Oldroyd-B errors by under 2% (measured); for UCM the v errors
-    by up to 26% (its v carries the discrete stress transport, see below).
-    dt = 0.1 on every mesh."""
-    solution = ManufacturedSolution(trigonometric_fields(), material)
+
+@pytest.mark.parametrize("configuration", ["stress", "log_conformation", "supg"])
+def test_spatial_rates(configuration):
+    """Asymptotic rates: 3 for v in L2, 2 for v in H1, p and S (P2/P1, P1 stresses).
+    On the coarsest pair the unstructured meshes do not refine uniformly and the rates
+    scatter (1.5-2.3, :data:`MEASURED_RATES`); the last two pairs are in the
+    asymptotic range (2.7-3.1 for v in L2, 2.05-2.4 for the rest). Asserted: on those
+    pairs, >= 2.5 for v in L2 and >= 1.85 for the others (0.2-0.25 below the lowest
+    measured rate, as a mesh generator of another version meshes differently), and the
+    finest errors within 1.5 times the measured ones, since a wrong term that keeps the
+    order (a penalty, a stabilisation) shows in the error constant."""
+    options = {"stress": {}, "log_conformation": {"stress_formulation": "log_conformation"},
+               "supg": {"stress_family": "CG", "stabilisation": "supg"}}[configuration]
+    solution = ManufacturedSolution(smooth_fields(), MATERIAL, DRAG, SLIP)
     spacings, errors = [], []
-    for size in (0.5, 0.25, 0.125, 0.0625):
+    for size in (0.5 ** 1.5, 0.25, 0.5 ** 2.5, 0.125):
         domain = mesh(size)
         spacings.append(mesh_spacing(domain[0]))
-        result = final_errors(solution, domain, end_time=0.2, dt=0.1)
+        result = final_errors(solution, domain, end_time=STEPS * DT, dt=DT, **options)
         errors.append([result[norm] for norm in NORMS])
-    spacings, errors = np.array(spacings), np.array(errors)
-    return np.log(errors[:-1] / errors[1:]) / np.log(spacings[:-1] / spacings[1:])[:, None]
-
-
-def test_spatial_rates_oldroyd_b():
-    """Maxwell mode plus solvent eta_s = eta (solvent ratio 1/2).
-
-    Optimal rates of P2/P1 with DG1 stresses: 2 for v in H1, p in L2 and S in L2
-    (measured 2.03-2.05, 1.96-2.50, 1.98-2.09). v in L2 starts at Taylor-Hood's 3
-    but, unlike the viscous limit, is bounded by the h^2 stress error that the
-    momentum balance passes on: measured 3.13, 2.96, 2.72 (and 2.36 on a fifth mesh,
-    h = 1/32), so 2 is its asymptotic rate. Bounds: each rate >= 2 - 0.25 (the
-    scatter of unstructured meshes, cf. test_fem_limits), v in L2 >= 2.25 on the
-    first two pairs where its own interpolation error still dominates."""
-    rates = spatial_rates(Material((MAXWELL,), solvent_viscosity=1.0))
-    assert np.all(rates >= 1.75), rates
-    assert np.all(rates[:2, 0] >= 2.25), rates
-
-
-def test_spatial_rates_upper_convected_maxwell():
-    """No solvent: v enters only through the stress equation, E(v_h) = (a D_h S_h + b S_h
-    - Q)/c projected on DG1, so the velocity gradient carries the error of the discrete
-    stress transport D_h S_h, one order below the h^2 of S. Expected rates: 1 for v in
-    H1, 2 for v in L2, p and S. Measured: 1.44, 1.17, 1.18 (v H1), 2.41, 2.09, 2.09
-    (v L2), 1.92-2.37 (p), 2.02-2.18 (S); bounds expected - 0.25."""
-    rates = spatial_rates(Material((MAXWELL,)))
-    assert np.all(rates[:, 1] >= 0.75), rates
-    assert np.all(rates[:, [0, 2, 3]] >= 1.75), rates
+    errors, spacings = np.array(errors), np.array(spacings)
+    rates = np.log(errors[:-1] / errors[1:]) / np.log(spacings[:-1] / spacings[1:])[:, None]
+    assert np.all(rates[1:, 0] >= 2.5), rates
+    assert np.all(rates[1:, 1:] >= 1.85), rates
+    assert np.all(errors[-1] <= 1.5 * np.array(MEASURED_FINEST[configuration])), errors[-1]
 
 
 @pytest.mark.parametrize("scheme, order", [("euler", 1), ("bdf2", 2)])
 def test_temporal_order(scheme, order):
-    """Polynomial fields with S ~ sin 2t, t in [0, 1], dt = 1/20, 1/40, 1/80 on one coarse
-    mesh: the spatial error is zero (first test), so every norm decays like dt^order.
-    Observed orders differ from the asymptotic ones by O(dt) (measured: Euler 0.98-0.99,
-    BDF2 1.96-2.05); tolerance 0.1."""
-    solution = ManufacturedSolution(polynomial_fields(1, stress_history="sin(2*t)"),
-                                    Material((MAXWELL,)))
+    """Polynomial fields with S ~ sin 2t, t in [0, 0.5], dt = 1/20, 1/40, 1/80 (10 to 40
+    steps) on one coarse mesh: the spatial error is zero (the exact-fields test), so
+    every norm decays like dt^order. The observed orders differ from the scheme's by
+    O(dt), halving with dt; measured: Euler 0.970-1.000 then 0.985-1.000, BDF2
+    1.888-2.066 then 1.950-2.033. Asserted: within 0.15 of the order on both pairs,
+    within 0.075 on the second."""
+    solution = ManufacturedSolution(polynomial_fields(stress_history="sin(2*t)"), MATERIAL,
+                                    DRAG, SLIP)
     domain = mesh(0.5)
     errors = np.array([[errors[norm] for norm in NORMS] for errors in
-                       (final_errors(solution, domain, end_time=1.0, dt=dt, scheme=scheme)
-                        for dt in (0.05, 0.025, 0.0125))])
-    observed = np.log2(errors[:-1] / errors[1:])
-    assert np.all(np.abs(observed - order) < 0.1), observed
+                       (final_errors(solution, domain, end_time=STEPS * DT, dt=dt,
+                                     scheme=scheme) for dt in (DT, DT / 2, DT / 4))])
+    deviation = np.abs(np.log2(errors[:-1] / errors[1:]) - order)
+    assert np.all(deviation < 0.15) and np.all(deviation[-1] < 0.075), deviation

@@ -202,6 +202,8 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
         if condition.kind == "navier_slip":
             navier_slip[name] = _constant(mesh, condition.slip)
             F += navier_slip[name] * ufl.dot(v, w_v) * ds(problem.boundary_names[name])
+        if condition.kind in ("navier_slip", "traction_free") and condition.traction is not None:
+            F += -ufl.dot(condition.traction(x, t), w_v) * ds(problem.boundary_names[name])
 
     J = ufl.derivative(F, w, ufl.TrialFunction(w.function_space))
     P = block_preconditioner(problem, w, stress_residual, modes, eta_s, time, ds)

@@ -1,46 +1,53 @@
-"""Manufactured solutions of the growing-Maxwell model, for verifying the FEM solver.
+"""Manufactured solutions of the growing-Maxwell model, derived from the model as
+DESIGN.md §2 writes it (not from ``forms.py``), for verifying the FEM solver.
 
-Pick smooth exact fields and add the forcing that makes them solve the model of
-``problem.py`` (paper eqs. ``const-viscoel-grow``, ``lodge-modes``, D = 2):
+The model in D = 2 for modes (mu_i, tau_i), L_jk = dv_j/dx_k, with a solvent
+viscosity eta_s, substrate drag Gamma towards the substrate velocity v_s and the
+forcing (f, Q_i) that the exact fields need:
 
-    v = curl psi + grad phi = (d psi/dy + d phi/dx, -d psi/dx + d phi/dy),
-    g = div v = laplacian(phi)                                   (growth, exactly)
+    dS/dt + v.grad(S) - (L - g/D I) S - S (L - g/D I)^T + S/tau = mu (L + L^T - 2g/D I) + Q
+    div(v) = g
+    div(sum_i S_i + eta_s (L + L^T - 2g/D I) - p I) - Gamma (v - v_s) + f = 0
 
-so a stream function psi (rotation, advection) and a potential phi (the
-non-uniform, time-dependent growth g(x, y, t)) give every velocity with div v = g.
-With a pressure p and mode stresses S_i chosen freely, L = grad v
-(L_jk = d v_j / d x_k), K = L - g/2 I and E = L + L^T - g I, the stress source
-and body force are
+Given exact v, p and S_i, g is *defined* as div v, and Q_i and f are what is left
+over when the fields are put into the equations, written here component by
+component. The constitutive source follows the normalisation of ``problem.py``
+(``material.py``): the relaxation form above for tau > 0 (1/inf = 0: the elastic
+mode), and S = eta (L + L^T - 2g/D I) + Q for a viscous mode (tau = 0).
 
-    Q_i = a_i (dS_i/dt + v.grad S_i - K S_i - S_i K^T) + b_i S_i - c_i E
-    f   = -div(sum_i S_i + eta_s E - p I)
+Boundaries of the channel [-1, 1] x [0, 1] (``geometry.channel_mesh``), outward
+normals n and tangents t:
 
-with (a_i, b_i, c_i) of :meth:`viscogrow.material.MaxwellMode.constitutive_coefficients`
-and eta_s the solvent viscosity: the model with these Q_i and f is solved by
-(v, p, S_i). Sympy derives Q_i, f and g; the text of each expression becomes
-UFL through :class:`viscogrow.expressions.Expression` (g must be an Expression
-for :class:`FEMProblem` anyway), so one compiled form serves all times.
+    wall_left   x = -1   inflow: v = exact v, the exact S enters (v.n < 0 there)
+    bottom      y = 0    Navier slip: v.n = 0, t.sigma.n = -xi v.t + h.t,
+                         h = (I - n n)(sigma n + xi v)
+    wall_right  x = 1    traction: sigma n = h = exact sigma n
+    top         y = 1    traction
 
-Boundary data: the exact velocity on every boundary (``inflow`` conditions,
-which also let the exact stress enter where v.n < 0). The pressure is then
-fixed up to a constant, so errors compare p and p_h with their means removed.
+with the Cauchy stress sigma = sum_i S_i + eta_s (L + L^T - 2g/D I) - p I. The fields
+must have v.n = 0 on the bottom, v.n < 0 on the left and v.n >= 0 on the traction
+boundaries (material entering there would enter stress-free): :meth:`boundary_flux_signs`
+checks it. The traction boundaries fix the pressure level, so p is compared as it is.
 
-Two families of fields:
+Two families of fields (:class:`ExactFields`):
 
-- :func:`trigonometric_fields`: smooth, not in any finite-element space; the
-  spatial errors decay at the elements' rates. With the default stress history
-  S = S^0(x) + t S^1(x), the BDF2 and Euler quotients are exact for S
-  (v and p enter only at the new time level), so the time error vanishes and
-  any dt measures the spatial error alone.
-- :func:`polynomial_fields`: v quadratic, p and S linear in x and y, i.e. inside
-  Taylor-Hood P2/P1 with DG1 stresses; the discrete solution then differs from
-  the exact one by the time-stepping error alone (and by nothing if S is linear in t).
+- :func:`smooth_fields`: trigonometric, in no finite-element space; the stresses are
+  linear in t, S = S^0(x) + t S^1(x), so every BDF quotient of S is exact (v and p
+  enter at the new time level only) and the error is the spatial error alone.
+- :func:`polynomial_fields`: v quadratic, p and S linear in x, y, i.e. inside
+  Taylor-Hood P2/P1 with P1 stresses (DG or CG): the discrete solution differs from
+  the exact one by the time-stepping error alone (by nothing if S is linear in t).
+
+The sympy expressions become UFL through :class:`viscogrow.expressions.Expression`
+(g must be an Expression for :class:`FEMProblem` anyway), so one compiled form
+serves all times.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
+import numpy as np
 import sympy
 import ufl
 from dolfinx import fem
@@ -53,112 +60,153 @@ from viscogrow.fem.spaces import as_symmetric_tensor
 from viscogrow.material import Material
 
 X, Y, T = sympy.symbols("x y t", real=True)
+COORDINATES = (X, Y)
+DIM = 2
+# boundary name -> outward unit normal of [-1, 1] x [0, 1]
+NORMALS = {"wall_left": (-1, 0), "wall_right": (1, 0), "bottom": (0, -1), "top": (0, 1)}
 
 
 @dataclass(frozen=True)
-class ManufacturedFields:
-    """Exact fields as text in x, y, t (sympy syntax): psi, phi, p and, per mode,
-    the stress components (S_xx, S_xy, S_yy)."""
+class ExactFields:
+    """Exact fields as text in x, y, t (sympy syntax): the velocity (v_x, v_y), the
+    pressure, per mode the stress components (S_xx, S_xy, S_yy), and the substrate
+    velocity v_s of the drag term."""
 
-    stream_function: str
-    potential: str
+    velocity: tuple[str, str]
     pressure: str
     stresses: tuple[tuple[str, str, str], ...]
+    substrate_velocity: tuple[str, str] = ("0", "0")
 
 
-def trigonometric_fields(number_of_modes: int = 1, stress_history: str = "t",
-                         ) -> ManufacturedFields:
-    """Smooth fields on [-1, 1] x [0, 1] with inflow through x = -1 and
-    g = 1/2 + (1/4)(1 + sin 2t)/2 cos(pi x/2) cos(pi y/2) in [0.5, 0.75].
-
-    The stress of mode i is (S^0 + s(t) S^1)/(1 + i) with s = ``stress_history``."""
-    k = "(pi/2)"
-    growth_amplitude = "(1 + sin(2*t))/8"
-    base = (f"0.5*sin({k}*x)*cos(pi*y) + 0.2",
-            f"0.3*cos({k}*x)*sin({k}*y)",
-            "0.4*cos(pi*x*y) - 0.1")
-    slope = (f"0.2*cos({k}*(x + y))", f"0.1*sin(pi*x)*cos({k}*y)", f"0.3*sin({k}*x - y)")
-    return ManufacturedFields(
-        stream_function="y/2 + (1 + sin(t)/2)*sin(pi*x)*sin(pi*y)/10",
-        potential=f"(x**2 + y**2)/8 - {growth_amplitude}*cos({k}*x)*cos({k}*y)/(2*{k}**2)",
-        pressure="(1 + cos(t)/2)*cos(pi*x/2)*sin(pi*y)",
-        stresses=_mode_stresses(base, slope, stress_history, number_of_modes))
+def _mode_stresses(base, slope, history: str, scales):
+    """Mode i: s_i (S^0 + s(t) S^1) / (1 + i), s_i its scale (its modulus: S/mu is O(0.1))."""
+    return tuple(tuple(f"{scale}*(({s0}) + ({history})*({s1}))/{1 + i}"
+                       for s0, s1 in zip(base, slope))
+                 for i, scale in enumerate(scales))
 
 
-def polynomial_fields(number_of_modes: int = 1, stress_history: str = "sin(2*t)",
-                      ) -> ManufacturedFields:
-    """v quadratic, p and S linear in (x, y) on [-1, 1] x [0, 1]; inflow through
-    x = -1 and g = 1/2 + (1 + sin t)(x + y)/8 in [0.25, 1].
+def smooth_fields(scales=(1.0, 2.0)) -> ExactFields:
+    """Trigonometric fields, one stress per entry of ``scales`` (the modes' moduli), S linear in t.
 
-    The stress of mode i is (S^0 + s(t) S^1)/(1 + i) with s = ``stress_history``."""
-    base = ("0.3 + 0.2*x - 0.1*y", "0.1*x + 0.2*y", "-0.2 + 0.1*x + 0.3*y")
-    slope = ("0.2*y - 0.1", "0.3*x + 0.1", "0.2*x - 0.2*y")
-    return ManufacturedFields(
-        stream_function="y/2 + (1 + sin(t)/2)*(x**2*y + x*y**2 - y**3/3)/10",
-        potential="(x**2 + y**2)/8 + (1 + sin(t))*(x**3 + y**3)/48",
-        pressure="(1 + cos(t)/2)*(x - 2*y)",
-        stresses=_mode_stresses(base, slope, stress_history, number_of_modes))
+    v_x in [0.35, 1.6] (inflow at x = -1, outflow at x = 1), v_y = 0 at y = 0 and
+    > 0 at y = 1; vorticity and g = div v vary in x, y and t. Each component of S/mu
+    is below 0.15 + 0.06 t in size, so I + S/mu stays positive definite for t < 5
+    (log-conformation)."""
+    base = ("0.1*sin(pi*x/2)*cos(pi*y) + 0.05", "0.08*cos(pi*x/2)*sin(pi*y/2)",
+            "0.1*cos(pi*x*y/2) - 0.05")
+    slope = ("0.05*cos(pi*(x + y)/2)", "0.05*sin(pi*x)*cos(pi*y/2)",
+             "0.06*sin(pi*x/2 - y)")
+    return ExactFields(
+        velocity=("(1 + sin(t)/5)*(1 + 0.3*sin(pi*x/2)*cos(pi*y/2)) + y/5",
+                  "sin(pi*y/2)*(1/2 + cos(pi*x/2)*cos(t)/5)"),
+        pressure="(1 + cos(t)/2)*sin(pi*(x + 2*y)/3)",
+        stresses=_mode_stresses(base, slope, "t", scales),
+        substrate_velocity=("sin(t)*y/3", "cos(pi*x/2)/5"))
 
 
-def _mode_stresses(base, slope, history: str, number_of_modes: int):
-    return tuple(tuple(f"(({s0}) + ({history})*({s1}))/{1 + i}" for s0, s1 in zip(base, slope))
-                 for i in range(number_of_modes))
+def polynomial_fields(scales=(1.0, 2.0), stress_history: str = "t") -> ExactFields:
+    """v quadratic, p and S linear in (x, y), S = mu_i (S^0 + s(t) S^1)/(1 + i) with
+    s = ``stress_history``; v_x in [0.5, 1.6], v_y = 0 at y = 0 and > 0 at y = 1."""
+    base = ("0.1 + 0.05*x - 0.03*y", "0.03*x + 0.05*y", "-0.05 + 0.03*x + 0.08*y")
+    slope = ("0.05*y - 0.03", "0.08*x + 0.03", "0.05*x - 0.05*y")
+    return ExactFields(
+        velocity=("(1 + sin(t)/5)*(1 + x/5 - x**2/20 + x*y/10) + y**2/10",
+                  "y*(2/5 + x/10 + y/10)*(1 + cos(t)/2)"),
+        pressure="(1 + cos(t)/2)*(x/2 - 3*y/10 + 1/5)",
+        stresses=_mode_stresses(base, slope, stress_history, scales),
+        substrate_velocity=("t*y/3", "x/5"))
 
 
 def _parse(text: str) -> sympy.Expr:
     return sympy.sympify(text, locals={"x": X, "y": Y, "t": T})
 
 
-def _to_expression(expression: sympy.Expr) -> Expression:
-    return Expression.parse(str(expression))
+def _expression(value: sympy.Expr) -> Expression:
+    return Expression.parse(str(value))
 
 
-def _components(tensor: sympy.Matrix) -> list[Expression]:
-    """The stored components (xx, xy, yy) of a symmetric 2x2 tensor."""
-    return [_to_expression(tensor[j, k]) for j, k in ((0, 0), (0, 1), (1, 1))]
+def _symmetric_components(tensor) -> list[Expression]:
+    """(xx, xy, yy) of a symmetric 2x2 tensor given as nested lists."""
+    return [_expression(tensor[j][k]) for j, k in ((0, 0), (0, 1), (1, 1))]
+
+
+def _vector_ufl(components: list[Expression], x, t):
+    return ufl.as_vector([c.to_ufl(x, t) for c in components])
 
 
 class ManufacturedSolution:
-    """The exact fields of :class:`ManufacturedFields` and the forcing that makes them
-    solve the model for ``material`` (module docstring). Callables take the UFL
-    spatial coordinate ``x`` and time ``t`` as :class:`FEMProblem` passes them."""
+    """The exact fields of :class:`ExactFields` and the forcing that makes them solve
+    the model for ``material``, ``drag`` Gamma and the Navier ``slip`` xi of the
+    bottom (module docstring). Callables take the UFL spatial coordinate ``x`` and
+    time ``t`` as :class:`FEMProblem` passes them."""
 
-    def __init__(self, fields: ManufacturedFields, material: Material):
+    def __init__(self, fields: ExactFields, material: Material, drag: float = 0.0,
+                 slip: float = 1.0):
         if len(fields.stresses) != len(material.modes):
             raise ValueError(f"{len(fields.stresses)} exact stresses for "
                              f"{len(material.modes)} modes")
-        self.material = material
-        psi, phi, p = (_parse(text) for text in
-                       (fields.stream_function, fields.potential, fields.pressure))
-        v = sympy.Matrix([psi.diff(Y) + phi.diff(X), -psi.diff(X) + phi.diff(Y)])
-        g = phi.diff(X, 2) + phi.diff(Y, 2)
-        L = v.jacobian([X, Y])
-        identity = sympy.eye(2)
-        K = L - g / 2 * identity
-        E = L + L.T - g * identity
+        self.material, self.drag, self.slip = material, drag, slip
+        v = [_parse(c) for c in fields.velocity]
+        v_s = [_parse(c) for c in fields.substrate_velocity]
+        p = _parse(fields.pressure)
+        L = [[v[j].diff(COORDINATES[k]) for k in range(DIM)] for j in range(DIM)]
+        g = sum(L[j][j] for j in range(DIM))
+        delta = [[1 if j == k else 0 for k in range(DIM)] for j in range(DIM)]
+        K = [[L[j][k] - g / DIM * delta[j][k] for k in range(DIM)] for j in range(DIM)]
+        E = [[L[j][k] + L[k][j] - 2 * g / DIM * delta[j][k] for k in range(DIM)]
+             for j in range(DIM)]
 
-        stresses, sources = [], []
+        self._stresses, sources = [], []
+        sigma = [[material.solvent_viscosity * E[j][k] - p * delta[j][k] for k in range(DIM)]
+                 for j in range(DIM)]
         for components, mode in zip(fields.stresses, material.modes):
-            xx, xy, yy = (_parse(text) for text in components)
-            S = sympy.Matrix([[xx, xy], [xy, yy]])
-            a, b, c = mode.constitutive_coefficients()
-            transport = S.diff(T) + S.diff(X) * v[0] + S.diff(Y) * v[1] - K * S - S * K.T
-            stresses.append(S)
-            sources.append(a * transport + b * S - c * E)
-        sigma = sum(stresses, sympy.zeros(2)) \
-            + material.solvent_viscosity * E - p * identity
-        body_force = -sympy.Matrix([sigma[j, 0].diff(X) + sigma[j, 1].diff(Y) for j in range(2)])
+            xx, xy, yy = (_parse(c) for c in components)
+            S = [[xx, xy], [xy, yy]]
+            sources.append(self._constitutive_source(S, v, K, E, mode))
+            self._stresses.append(_symmetric_components(S))
+            sigma = [[sigma[j][k] + S[j][k] for k in range(DIM)] for j in range(DIM)]
+        body_force = [-sum(sigma[j][k].diff(COORDINATES[k]) for k in range(DIM))
+                      + drag * (v[j] - v_s[j]) for j in range(DIM)]
 
-        self.growth_rate = _to_expression(g)
-        self._velocity = [_to_expression(component) for component in v]
-        self._pressure = _to_expression(p)
-        self._stresses = [_components(S) for S in stresses]
-        self._sources = [_components(Q) for Q in sources]
-        self._body_force = [_to_expression(component) for component in body_force]
+        self.growth_rate = _expression(g)
+        self._velocity = [_expression(c) for c in v]
+        self._substrate_velocity = [_expression(c) for c in v_s]
+        self._pressure = _expression(p)
+        self._sources = [_symmetric_components(Q) for Q in sources]
+        self._body_force = [_expression(c) for c in body_force]
+        self._sympy_velocity = v
+        self._traction = {name: self._boundary_traction(sigma, v, normal, name == "bottom")
+                          for name, normal in NORMALS.items()}
+
+    @staticmethod
+    def _constitutive_source(S, v, K, E, mode):
+        """Q = left side - right side of the constitutive law, component by component."""
+        tau, mu = mode.relaxation_time, mode.shear_modulus
+        source = [[None] * DIM for _ in range(DIM)]
+        for j in range(DIM):
+            for k in range(DIM):
+                if tau == 0:  # viscous mode: S = eta E + Q
+                    source[j][k] = S[j][k] - mode.viscosity * E[j][k]
+                    continue
+                convected = (S[j][k].diff(T)
+                             + sum(v[m] * S[j][k].diff(COORDINATES[m]) for m in range(DIM))
+                             - sum(K[j][m] * S[m][k] + S[j][m] * K[k][m] for m in range(DIM)))
+                relaxation = 0 if math.isinf(tau) else S[j][k] / tau
+                source[j][k] = convected + relaxation - mu * E[j][k]
+        return source
+
+    def _boundary_traction(self, sigma, v, normal, navier: bool) -> list[Expression]:
+        """sigma n, or on the Navier boundary the tangential part of sigma n + xi v."""
+        traction = [sum(sigma[j][k] * normal[k] for k in range(DIM)) for j in range(DIM)]
+        if navier:
+            traction = [traction[j] + self.slip * v[j] for j in range(DIM)]
+            normal_part = sum(traction[j] * normal[j] for j in range(DIM))
+            traction = [traction[j] - normal_part * normal[j] for j in range(DIM)]
+        return [_expression(c) for c in traction]
 
     # exact fields
     def velocity(self, x, t):
-        return ufl.as_vector([component.to_ufl(x, t) for component in self._velocity])
+        return _vector_ufl(self._velocity, x, t)
 
     def pressure(self, x, t):
         return self._pressure.to_ufl(x, t)
@@ -168,10 +216,13 @@ class ManufacturedSolution:
 
     # the callables of FEMProblem
     def body_force(self, x, t):
-        return ufl.as_vector([component.to_ufl(x, t) for component in self._body_force])
+        return _vector_ufl(self._body_force, x, t)
 
     def stress_source(self, x, t, mode_index: int):
         return as_symmetric_tensor([q.to_ufl(x, t) for q in self._sources[mode_index]])
+
+    def substrate_velocity(self, x, t):
+        return _vector_ufl(self._substrate_velocity, x, t)
 
     def initial_stress(self, x, mode_index: int):
         """The stored components (S_xx, S_xy, S_yy) at t = 0: ``solve_fem`` interpolates
@@ -181,49 +232,63 @@ class ManufacturedSolution:
     def initial_velocity(self, x):
         return self.velocity(x, 0.0)
 
-    def boundary_conditions(self, boundary_names) -> dict[str, BoundaryCondition]:
-        """The exact velocity on every boundary; the exact stress enters where v.n < 0."""
-        return {name: BoundaryCondition("inflow", velocity=self.velocity, stress=self.stress)
-                for name in boundary_names}
+    def traction(self, name: str):
+        """The traction data h(x, t) of boundary ``name`` (module docstring)."""
+        return lambda x, t: _vector_ufl(self._traction[name], x, t)
+
+    def boundary_conditions(self) -> dict:
+        return {"wall_left": BoundaryCondition("inflow", velocity=self.velocity,
+                                               stress=self.stress),
+                "bottom": BoundaryCondition("navier_slip", slip=self.slip,
+                                            traction=self.traction("bottom")),
+                "wall_right": BoundaryCondition("traction_free",
+                                                traction=self.traction("wall_right")),
+                "top": BoundaryCondition("traction_free", traction=self.traction("top"))}
+
+    def boundary_flux_signs(self, times) -> dict[str, tuple[float, float]]:
+        """(min, max) of v.n on each boundary at ``times`` (for the assumptions above)."""
+        s = np.linspace(-1.0, 1.0, 41)
+        points = {"wall_left": (-1.0, (s + 1) / 2), "wall_right": (1.0, (s + 1) / 2),
+                  "bottom": (s, 0.0), "top": (s, 1.0)}
+        signs = {}
+        for name, (x, y) in points.items():
+            vn = sum(float(n) * sympy.lambdify((X, Y, T), component)(x, y, times[:, None])
+                     for n, component in zip(NORMALS[name], self._sympy_velocity))
+            vn = np.broadcast_to(vn, np.broadcast(times[:, None], s).shape)
+            signs[name] = (float(vn.min()), float(vn.max()))
+        return signs
 
     def problem(self, mesh, facet_tags, boundary_names, end_time: float, dt: float,
                 **options) -> FEMProblem:
         """The :class:`FEMProblem` of this solution on ``mesh`` from t = 0 (exact
         initial stress); ``options`` are further FEMProblem fields (scheme, ...)."""
         return FEMProblem(mesh, facet_tags, boundary_names, self.material, self.growth_rate,
-                          self.boundary_conditions(boundary_names), end_time=end_time, dt=dt,
+                          self.boundary_conditions(), end_time=end_time, dt=dt,
+                          drag=self.drag, substrate_velocity=self.substrate_velocity,
                           body_force=self.body_force, stress_source=self.stress_source,
                           initial_stress=self.initial_stress,
                           initial_velocity=self.initial_velocity, **options)
 
     def errors(self, result: FEMResult) -> dict[str, float]:
-        """Relative errors at the final time of ``result``:
-
-        ``velocity_l2`` ||v_h - v|| / ||v||, ``velocity_h1`` |v_h - v|_1 / |v|_1,
-        ``pressure_l2`` ||p_h - p|| / ||p|| (both with zero mean) and
-        ``stress_l2`` ||S_h - S|| / ||S|| over all modes (Frobenius norm)."""
+        """Relative errors at the final time of ``result``: ``velocity_l2``
+        ||v_h - v|| / ||v||, ``velocity_h1`` |v_h - v|_1 / |v|_1, ``pressure_l2``
+        ||p_h - p|| / ||p|| and ``stress_l2`` ||S_h - S|| / ||S|| over all modes
+        (Frobenius norm)."""
         mesh = result.velocity.function_space.mesh
         x = ufl.SpatialCoordinate(mesh)
         t = fem.Constant(mesh, PETSc.ScalarType(result.t[-1]))
 
-        def integral(expression) -> float:
-            return mesh.comm.allreduce(fem.assemble_scalar(fem.form(expression * ufl.dx)),
-                                       op=MPI.SUM)
+        def norm(expression) -> float:
+            local = fem.assemble_scalar(fem.form(ufl.inner(expression, expression) * ufl.dx))
+            return math.sqrt(mesh.comm.allreduce(local, op=MPI.SUM))
 
-        def relative(error, exact) -> float:
-            return math.sqrt(integral(ufl.inner(error, error)) / integral(ufl.inner(exact, exact)))
-
-        area = integral(fem.Constant(mesh, PETSc.ScalarType(1.0)))
-        v = self.velocity(x, t)
-        p = self.pressure(x, t)
-        p = p - integral(p) / area
-        p_h = result.pressure - integral(result.pressure) / area
+        v, p = self.velocity(x, t), self.pressure(x, t)
         S = ufl.as_tensor([self.stress(x, t, i) for i in range(len(self.material.modes))])
         S_h = ufl.as_tensor([as_symmetric_tensor(s) for s in result.stresses])
-        return {"velocity_l2": relative(result.velocity - v, v),
-                "velocity_h1": relative(ufl.grad(result.velocity - v), ufl.grad(v)),
-                "pressure_l2": relative(p_h - p, p),
-                "stress_l2": relative(S_h - S, S)}
+        return {"velocity_l2": norm(result.velocity - v) / norm(v),
+                "velocity_h1": norm(ufl.grad(result.velocity - v)) / norm(ufl.grad(v)),
+                "pressure_l2": norm(result.pressure - p) / norm(p),
+                "stress_l2": norm(S_h - S) / norm(S)}
 
 
 def mesh_spacing(mesh) -> float:
@@ -234,5 +299,5 @@ def mesh_spacing(mesh) -> float:
     return math.sqrt(area / mesh.topology.index_map(mesh.topology.dim).size_global)
 
 
-__all__ = ["ManufacturedFields", "ManufacturedSolution", "mesh_spacing",
-           "polynomial_fields", "trigonometric_fields"]
+__all__ = ["ExactFields", "ManufacturedSolution", "mesh_spacing", "polynomial_fields",
+           "smooth_fields"]

@@ -38,9 +38,10 @@ class BoundaryCondition:
 
     ``frictionless`` and ``symmetry``: v.n = 0, zero tangential traction.
     ``no_slip``: v = 0.
-    ``navier_slip``: v.n = 0, tangential traction t.sigma.n = -slip v.t
+    ``navier_slip``: v.n = 0, tangential traction t.sigma.n = -slip v.t + h.t
     (``slip`` is the friction coefficient xi of the SI, in Pa s / m).
-    ``traction_free``: sigma n = 0 (an outlet).
+    ``traction_free``: sigma n = h (an outlet).
+    h = traction(x, t), a vector (default 0).
     ``inflow``: v = velocity(x, t); where v.n < 0 the material enters with
     the excess stress stress(x, t, mode_index) (default stress-free).
 
@@ -53,6 +54,7 @@ class BoundaryCondition:
     slip: float = 0.0
     velocity: Callable[[Any, Any], Any] | None = None
     stress: Callable[[Any, Any, int], Any] | None = None
+    traction: Callable[[Any, Any], Any] | None = None
 
     def __post_init__(self):
         if self.kind not in BOUNDARY_KINDS:
