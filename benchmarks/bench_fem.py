@@ -42,7 +42,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 from mpi4py import MPI  # noqa: E402
 
 from viscogrow.expressions import Expression  # noqa: E402
-from viscogrow.fem import BoundaryCondition, FEMProblem, solve_fem  # noqa: E402
+from viscogrow.fem import FEMProblem, Frictionless, Traction, solve_fem# noqa: E402
 from viscogrow.fem.manufactured import ManufacturedSolution, smooth_fields  # noqa: E402
 from viscogrow.geometry import channel_mesh  # noqa: E402
 from viscogrow.material import Material, MaxwellMode  # noqa: E402
@@ -62,9 +62,8 @@ MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
 
 def channel_run(mesh_size: float, dt: float, linear_solver: str, on_step):
     mesh, facet_tags, names = channel_mesh(1.0, 2.0, mesh_size)
-    bcs = {"wall_left": BoundaryCondition("frictionless"),
-           "wall_right": BoundaryCondition("frictionless"),
-           "bottom": BoundaryCondition("symmetry"), "top": BoundaryCondition("traction_free")}
+    bcs = {"wall_left": Frictionless(), "wall_right": Frictionless(),
+           "bottom": Frictionless(), "top": Traction()}
     material, g = Material((MAXWELL,)), 0.5
     result = solve_fem(FEMProblem(mesh, facet_tags, names, material, Expression.parse(g), bcs,
                                   end_time=STEPS * dt, dt=dt, linear_solver=linear_solver),

@@ -16,7 +16,7 @@ from dolfinx import fem
 
 from viscogrow import compat
 from viscogrow.expressions import Expression
-from viscogrow.fem import BoundaryCondition, FEMProblem, solve_fem
+from viscogrow.fem import FEMProblem, Frictionless, Traction, solve_fem
 from viscogrow.geometry import channel_mesh, layer_mesh, read_msh
 from viscogrow.material import Material, MaxwellMode
 from viscogrow.reduced.channel import integrate_channel
@@ -24,10 +24,8 @@ from viscogrow.reference import (channel_growth_exponent, channel_sigma_xx,
                                  channel_stationary_sigma_xx)
 
 TAU, MU = 1.0, 1.0
-CHANNEL_BCS = {"wall_left": BoundaryCondition("frictionless"),
-               "wall_right": BoundaryCondition("frictionless"),
-               "bottom": BoundaryCondition("symmetry"),
-               "top": BoundaryCondition("traction_free")}
+CHANNEL_BCS = {"wall_left": Frictionless(), "wall_right": Frictionless(),
+               "bottom": Frictionless(), "top": Traction()}
 
 
 @pytest.fixture(scope="module")

@@ -13,15 +13,15 @@ import numpy as np
 import pytest
 
 from viscogrow.expressions import Expression
-from viscogrow.fem import BoundaryCondition, FEMProblem, has_checkpoint, solve_fem
+from viscogrow.fem import FEMProblem, Frictionless, Traction, has_checkpoint, solve_fem
 from viscogrow.geometry import channel_mesh
 from viscogrow.material import Material, MaxwellMode
 
 from conftest import REPO
 from test_results import ENV
 
-BCS = {"wall_left": BoundaryCondition("frictionless"), "wall_right": BoundaryCondition("frictionless"),
-       "bottom": BoundaryCondition("symmetry"), "top": BoundaryCondition("traction_free")}
+BCS = {"wall_left": Frictionless(), "wall_right": Frictionless(),
+       "bottom": Frictionless(), "top": Traction()}
 
 
 class Interrupt(Exception):

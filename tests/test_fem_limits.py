@@ -21,16 +21,14 @@ from dolfinx import fem
 from mpi4py import MPI
 
 from viscogrow.expressions import Expression
-from viscogrow.fem import BoundaryCondition, FEMProblem, solve_fem
+from viscogrow.fem import FEMProblem, Frictionless, Inflow, NavierSlip, Traction, solve_fem, wall
 from viscogrow.geometry import channel_mesh
 from viscogrow.material import Material, MaxwellMode
 from viscogrow.reference import channel_sigma_xx, darcy_permeability, navier_slip_channel_flow
 
 HALF_WIDTH, LENGTH, ETA, MEAN_INFLOW = 1.0, 1.0, 1.0, 1.0
-CHANNEL_BCS = {"wall_left": BoundaryCondition("frictionless"),
-               "wall_right": BoundaryCondition("frictionless"),
-               "bottom": BoundaryCondition("symmetry"),
-               "top": BoundaryCondition("traction_free")}
+CHANNEL_BCS = {"wall_left": Frictionless(), "wall_right": Frictionless(),
+               "bottom": Frictionless(), "top": Traction()}
 
 
 def integral(mesh, expression) -> float:
@@ -50,12 +48,11 @@ def solve_pore(mesh_size: float, slip: float, growth_rate: float, mode: MaxwellM
         return navier_slip_channel_flow(x[0], x[1], HALF_WIDTH, ETA, slip, growth_rate,
                                         MEAN_INFLOW)
 
-    ends = BoundaryCondition("inflow", velocity=lambda x, t: ufl.as_vector(exact(x)[:2]))
-    wall = (BoundaryCondition("no_slip") if math.isinf(slip)
-            else BoundaryCondition("navier_slip", slip=slip))
+    ends = Inflow(velocity=lambda x, t: ufl.as_vector(exact(x)[:2]))
     problem = FEMProblem(mesh, facet_tags, names, Material((mode,)),
                          Expression.parse(growth_rate),
-                         {"wall_left": wall, "wall_right": wall, "bottom": ends, "top": ends},
+                         {"wall_left": wall(slip), "wall_right": wall(slip), "bottom": ends,
+                          "top": ends},
                          end_time=end_time, dt=dt)
     return mesh, solve_fem(problem), exact(ufl.SpatialCoordinate(mesh))
 
@@ -179,7 +176,7 @@ def test_non_growing_ucm_shear_start_up():
         xx = 2 * mu * (shear_rate * tau) ** 2 * (1 - (1 + t / tau) * decay)
         return ufl.as_matrix([[xx, xy], [xy, 0.0]])
 
-    boundary = BoundaryCondition("inflow", velocity=lambda x, t: ufl.as_vector([shear_rate * x[1], 0.0]),
+    boundary = Inflow(velocity=lambda x, t: ufl.as_vector([shear_rate * x[1], 0.0]),
                                  stress=exact_stress)
     problem = FEMProblem(mesh, facet_tags, names,
                          Material((MaxwellMode.from_parameters(mu=mu, tau=tau),)),
@@ -234,11 +231,11 @@ def test_newton_krylov_option_reproduces_lu():
         x = ufl.SpatialCoordinate(mesh)
         inflow = ufl.as_vector(navier_slip_channel_flow(x[0], x[1], HALF_WIDTH, ETA, 2.0, 0.5,
                                                         MEAN_INFLOW)[:2])
-        wall = BoundaryCondition("navier_slip", slip=2.0)
+        wall = NavierSlip(2.0)
         problem = FEMProblem(mesh, facet_tags, names, Material((mode,)), Expression.parse(0.5),
                              {"wall_left": wall, "wall_right": wall,
-                              "bottom": BoundaryCondition("inflow", velocity=lambda x, t: inflow),
-                              "top": BoundaryCondition("traction_free")},
+                              "bottom": Inflow(velocity=lambda x, t: inflow),
+                              "top": Traction()},
                              end_time=0.2, dt=0.05, linear_solver=solver)
         results[solver] = solve_fem(problem)
     assert np.all(results["fieldsplit"].diagnostics["ksp_iterations"]

@@ -24,7 +24,7 @@ from dolfinx import fem
 from mpi4py import MPI
 
 from viscogrow.expressions import Expression
-from viscogrow.fem import BoundaryCondition, FEMProblem, solve_fem
+from viscogrow.fem import FEMProblem, Frictionless, Inflow, NavierSlip, Traction, solve_fem
 from viscogrow.geometry import channel_mesh
 from viscogrow.material import Material, MaxwellMode
 from viscogrow.reference import navier_slip_channel_flow
@@ -35,9 +35,8 @@ MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
 
 def channel_numbers() -> dict[str, list[float]]:
     mesh, facet_tags, names = channel_mesh(1.0, 2.0, 0.5)
-    bcs = {"wall_left": BoundaryCondition("frictionless"),
-           "wall_right": BoundaryCondition("frictionless"),
-           "bottom": BoundaryCondition("symmetry"), "top": BoundaryCondition("traction_free")}
+    bcs = {"wall_left": Frictionless(), "wall_right": Frictionless(),
+           "bottom": Frictionless(), "top": Traction()}
     material = Material((MaxwellMode.from_parameters(mu=1.0, tau=1.0),))
     result = solve_fem(FEMProblem(mesh, facet_tags, names, material, Expression.parse(0.5),
                                   bcs, end_time=1.0, dt=0.05, probes=[(0.2, 0.7)]))
@@ -50,10 +49,10 @@ def pore_numbers() -> dict[str, list[float]]:
     mesh, facet_tags, names = channel_mesh(1.0, 1.0, 0.25)
     x = ufl.SpatialCoordinate(mesh)
     inflow = ufl.as_vector(navier_slip_channel_flow(x[0], x[1], 1.0, 1.0, 2.0, 0.5, 1.0)[:2])
-    bcs = {"wall_left": BoundaryCondition("navier_slip", slip=2.0),
-           "wall_right": BoundaryCondition("navier_slip", slip=2.0),
-           "bottom": BoundaryCondition("inflow", velocity=lambda x, t: inflow),
-           "top": BoundaryCondition("traction_free")}
+    bcs = {"wall_left": NavierSlip(2.0),
+           "wall_right": NavierSlip(2.0),
+           "bottom": Inflow(velocity=lambda x, t: inflow),
+           "top": Traction()}
     material = Material((MaxwellMode.from_parameters(mu=5.0, tau=0.2),))
     result = solve_fem(FEMProblem(mesh, facet_tags, names, material, Expression.parse(0.5),
                                   bcs, end_time=0.4, dt=0.05, probes=[(0.5, 0.5), (-0.9, 0.1)]))

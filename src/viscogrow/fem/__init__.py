@@ -1,17 +1,31 @@
 """Finite-element solver of the growing-Maxwell model (DOLFINx + PETSc).
 
     result = solve_fem(FEMProblem(mesh, facet_tags, names, material, growth_rate,
-                                  {"wall_left": BoundaryCondition("frictionless"), ...},
+                                  {"wall_left": Frictionless(), "top": Traction(), ...},
                                   end_time=2.0, dt=0.01))
+
+The names are loaded on first use (PEP 562), so that ``viscogrow.fem.boundary`` and
+``viscogrow.fem.problem`` import without DOLFINx (the YAML validation needs them).
 """
+import importlib
 import logging
 
-from viscogrow.fem.problem import BoundaryCondition, FEMProblem, FEMResult
-from viscogrow.fem.stepping import FEMDivergence, has_checkpoint, solve_fem
+_EXPORTS = {
+    "BOUNDARY_CONDITIONS": "boundary", "BoundaryCondition": "boundary",
+    "Frictionless": "boundary", "Inflow": "boundary", "NavierSlip": "boundary",
+    "NoSlip": "boundary", "Traction": "boundary", "wall": "boundary",
+    "FEMProblem": "problem", "FEMResult": "problem",
+    "FEMDivergence": "stepping", "has_checkpoint": "stepping", "solve_fem": "stepping",
+}
+__all__ = sorted(_EXPORTS)
 
-# importing DOLFINx installs a root log handler, which prints the JIT's build steps at INFO
-for _handler in logging.getLogger().handlers:
-    _handler.setLevel(logging.WARNING)
 
-__all__ = ["BoundaryCondition", "FEMDivergence", "FEMProblem", "FEMResult", "has_checkpoint",
-           "solve_fem"]
+def __getattr__(name: str):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+    # importing DOLFINx (FFCx) installs a root log handler, which prints the JIT's build
+    # steps at INFO
+    for handler in logging.getLogger().handlers:
+        handler.setLevel(logging.WARNING)
+    return value

@@ -1,49 +1,83 @@
-"""Strong (Dirichlet) parts of the boundary conditions, by boundary name.
+"""Boundary conditions of the growing-Maxwell model: one class per condition, each
+owning its strong (Dirichlet) and weak (facet) parts.
 
-``no_slip``: v = 0. ``inflow``: v = velocity(x, t), re-interpolated at every
-step. ``frictionless``, ``symmetry`` and ``navier_slip``: v.n = 0 as a
-Dirichlet condition on the normal velocity component, which needs the
-boundary to be a straight line normal to a coordinate axis; their traction
-parts are natural (``forms.py``). ``traction_free`` has no strong part.
+On a boundary with outward normal n, tangent t and Cauchy stress
+sigma = sum_i S_i + eta_s E(v) - p I, the momentum equation tested with w_v gives
+int sigma : grad w_v dx = int (sigma n).w_v ds - int div(sigma).w_v dx, so a
+condition on the traction sigma n is natural: it enters F_v (``forms.py``) as
+-int (sigma n).w_v ds with sigma n replaced by its prescribed value. A condition
+on v is strong, and w_v vanishes where v is prescribed.
 
-Without a ``traction_free`` boundary the pressure is fixed only up to a
-constant; then one pressure dof (the first one owned by rank 0) is pinned to
-zero, which keeps the Jacobian regular for LU and for the field split alike.
+- :class:`NoSlip`: v = 0.
+- :class:`Frictionless` (YAML ``frictionless``, ``symmetry``): v.n = 0 strongly, zero
+  tangential traction (natural: no term).
+- :class:`NavierSlip`: v.n = 0 strongly, t.sigma.n = -xi v.t + h.t, i.e. the facet term
+  int xi v.w_v - h.w_v ds (w_v.n = 0, so v.w_v = (v.t)(w_v.t)).
+- :class:`Traction` (YAML ``traction_free``): sigma n = h, the term -int h.w_v ds; it
+  prescribes the normal traction, so it fixes the pressure level.
+- :class:`Inflow`: v = velocity(x, t), re-interpolated at every step.
+
+v.n = 0 is imposed as a Dirichlet condition on the normal velocity component, which
+needs the boundary to be a straight line normal to a coordinate axis. Where v.n < 0
+material enters, with the excess stress ``entering_stress`` of its condition
+(an :class:`Inflow` may prescribe it per mode; every other boundary, and an inflow
+without it, lets material enter stress-free): the upwind term
+-a int min(v.n, 0) (S_i - S_in) : T_i ds of ``forms.py``.
+
+Without a boundary that fixes the pressure level, p is fixed only up to a constant;
+then one pressure dof (the first one owned by rank 0) is pinned to zero, which keeps
+the Jacobian regular for LU and for the field split alike.
+
+This module imports neither DOLFINx nor UFL nor PETSc at module level: the YAML side
+(``scenes/fem_study.py``) reads :data:`BOUNDARY_CONDITIONS` to validate a study
+without loading the finite-element stack.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Callable, ClassVar
 
 import numpy as np
-import ufl
-from dolfinx import fem
-from mpi4py import MPI
-from petsc4py import PETSc
 
-from viscogrow import compat
-from viscogrow.fem.problem import FEMProblem
-from viscogrow.fem.spaces import PRESSURE, VELOCITY
+if TYPE_CHECKING:
+    from viscogrow.fem.problem import FEMProblem
 
-NORMAL_VELOCITY_KINDS = ("frictionless", "symmetry", "navier_slip")
+VectorData = Callable[[Any, Any], Any]          # (x, t) -> UFL vector
+StressData = Callable[[Any, Any, int], Any]     # (x, t, mode index) -> UFL 2x2 tensor
 
 
-def normal_axis(problem: FEMProblem, name: str) -> int:
-    """The coordinate axis normal to the straight boundary ``name``.
+@dataclass
+class Boundary:
+    """One tagged boundary of a problem, and what the parts of its condition need:
+    the mixed space ``W`` and the time constant ``t``."""
 
-    int |n_j| ds equals the boundary length for the normal axis j and
-    vanishes for the others."""
-    mesh = problem.mesh
-    n = ufl.FacetNormal(mesh)
-    ds = ufl.Measure("ds", domain=mesh, subdomain_data=problem.facet_tags)
-    tag = problem.boundary_names[name]
-    length = mesh.comm.allreduce(fem.assemble_scalar(fem.form(1.0 * ds(tag))), op=MPI.SUM)
-    for axis in range(mesh.geometry.dim):
-        projection = mesh.comm.allreduce(
-            fem.assemble_scalar(fem.form(abs(n[axis]) * ds(tag))), op=MPI.SUM)
-        if abs(projection - length) <= 1e-10 * length:
-            return axis
-    raise ValueError(f"v.n = 0 on boundary {name!r} needs a straight boundary normal "
-                     "to a coordinate axis")
+    problem: FEMProblem
+    name: str
+    W: Any
+    t: Any
+
+    @property
+    def tag(self) -> int:
+        return self.problem.boundary_names[self.name]
+
+    @property
+    def facets(self):
+        tags = self.problem.facet_tags
+        return tags.indices[tags.values == self.tag]
+
+    @property
+    def ds(self):
+        import ufl  # deferred: this module stays importable without the FE stack
+
+        return ufl.Measure("ds", domain=self.problem.mesh,
+                           subdomain_data=self.problem.facet_tags)(self.tag)
+
+    @property
+    def x(self):
+        import ufl  # deferred: this module stays importable without the FE stack
+
+        return ufl.SpatialCoordinate(self.problem.mesh)
 
 
 @dataclass
@@ -52,7 +86,7 @@ class DirichletConditions:
 
     bcs: list = field(default_factory=list)
     prescribed: list = field(default_factory=list)  # (Function, Expression) re-interpolated in time
-    fixes_pressure: bool = False                     # some boundary prescribes the normal traction
+    fixes_pressure: bool = False                     # some boundary fixes the pressure level
 
     def update(self) -> None:
         """Re-interpolate prescribed velocities at the current time constant."""
@@ -60,32 +94,185 @@ class DirichletConditions:
             function.interpolate(expression)
 
 
-def dirichlet_conditions(problem: FEMProblem, W, t: fem.Constant) -> DirichletConditions:
+class BoundaryCondition:
+    """A condition attached to a boundary by name in :class:`FEMProblem`. The base
+    has no strong part, no facet term, lets material enter stress-free and leaves
+    the pressure level free; subclasses override what they prescribe."""
+
+    fixes_pressure: ClassVar[bool] = False
+
+    def dirichlet(self, boundary: Boundary) -> DirichletConditions:
+        """Its Dirichlet conditions on ``boundary``."""
+        return DirichletConditions()
+
+    def momentum_terms(self, v, w_v, boundary: Boundary):
+        """Its facet terms of F_v (a UFL form), or 0."""
+        return 0
+
+    def preconditioner_terms(self, u, w_v, boundary: Boundary):
+        """Its facet terms of the velocity block of the field-split preconditioner, or 0."""
+        return 0
+
+    def entering_stress(self, x, t, mode_index: int):
+        """S_in of mode ``mode_index`` where v.n < 0 (UFL), or None: stress-free."""
+        return None
+
+
+@dataclass
+class NoSlip(BoundaryCondition):
+    """v = 0."""
+
+    def dirichlet(self, boundary: Boundary) -> DirichletConditions:
+        return _velocity_condition(boundary, None)
+
+
+@dataclass
+class Frictionless(BoundaryCondition):
+    """v.n = 0 (strong), zero tangential traction (natural); also the symmetry line."""
+
+    def dirichlet(self, boundary: Boundary) -> DirichletConditions:
+        from dolfinx import fem  # deferred: this module stays importable without the FE stack
+        from petsc4py import PETSc
+
+        from viscogrow.fem.spaces import VELOCITY
+
+        component = boundary.W.sub(VELOCITY).sub(normal_axis(boundary))
+        fdim = boundary.problem.mesh.topology.dim - 1
+        dofs = fem.locate_dofs_topological(component, fdim, boundary.facets)
+        return DirichletConditions([fem.dirichletbc(PETSc.ScalarType(0), dofs, component)])
+
+
+@dataclass
+class NavierSlip(Frictionless):
+    """v.n = 0 (strong), t.sigma.n = -slip v.t + traction.t (natural); ``slip`` is the
+    friction coefficient xi of the SI (Pa s / m), ``traction(x, t)`` optional data h."""
+
+    slip: float = 0.0
+    traction: VectorData | None = None
+
+    def __post_init__(self):
+        if not self.slip >= 0:
+            raise ValueError(f"the Navier slip coefficient xi must be >= 0, got {self.slip}")
+
+    def momentum_terms(self, v, w_v, boundary: Boundary):
+        import ufl  # deferred: this module stays importable without the FE stack
+        from dolfinx import fem
+        from petsc4py import PETSc
+
+        slip = fem.Constant(boundary.problem.mesh, PETSc.ScalarType(self.slip))
+        return slip * ufl.dot(v, w_v) * boundary.ds + _traction_term(self.traction, w_v, boundary)
+
+    def preconditioner_terms(self, u, w_v, boundary: Boundary):
+        import ufl  # deferred: this module stays importable without the FE stack
+
+        return self.slip * ufl.dot(u, w_v) * boundary.ds
+
+
+@dataclass
+class Traction(BoundaryCondition):
+    """sigma n = traction(x, t) (natural; default 0: a free outlet)."""
+
+    traction: VectorData | None = None
+    fixes_pressure: ClassVar[bool] = True
+
+    def momentum_terms(self, v, w_v, boundary: Boundary):
+        return _traction_term(self.traction, w_v, boundary)
+
+
+@dataclass
+class Inflow(BoundaryCondition):
+    """v = velocity(x, t) (strong, re-interpolated at every step); where v.n < 0 the
+    material enters with the excess stress ``stress(x, t, mode_index)`` (default
+    stress-free)."""
+
+    velocity: VectorData
+    stress: StressData | None = None
+
+    def dirichlet(self, boundary: Boundary) -> DirichletConditions:
+        return _velocity_condition(boundary, self.velocity)
+
+    def entering_stress(self, x, t, mode_index: int):
+        return None if self.stress is None else self.stress(x, t, mode_index)
+
+
+# the YAML ``kind:`` of each condition (``scenes/fem_study.py``)
+BOUNDARY_CONDITIONS: dict[str, type[BoundaryCondition]] = {
+    "frictionless": Frictionless, "symmetry": Frictionless, "no_slip": NoSlip,
+    "navier_slip": NavierSlip, "traction_free": Traction, "inflow": Inflow}
+
+
+def wall(slip: float) -> BoundaryCondition:
+    """A channel wall with friction coefficient xi = ``slip``: no-slip for xi = inf."""
+    return NoSlip() if math.isinf(slip) else NavierSlip(slip)
+
+
+def _traction_term(traction: VectorData | None, w_v, boundary: Boundary):
+    """-int h.w_v ds of prescribed traction data h (0 without data)."""
+    if traction is None:
+        return 0
+    import ufl  # deferred: this module stays importable without the FE stack
+
+    return -ufl.dot(traction(boundary.x, boundary.t), w_v) * boundary.ds
+
+
+def _velocity_condition(boundary: Boundary, velocity: VectorData | None) -> DirichletConditions:
+    """v = velocity(x, t) on the boundary (v = 0 for None)."""
+    from dolfinx import fem  # deferred: this module stays importable without the FE stack
+
+    from viscogrow import compat
+    from viscogrow.fem.spaces import VELOCITY
+
+    W = boundary.W
+    velocity_space, _ = W.sub(VELOCITY).collapse()
+    fdim = boundary.problem.mesh.topology.dim - 1
+    dofs = fem.locate_dofs_topological((W.sub(VELOCITY), velocity_space), fdim,
+                                       boundary.facets)
+    value = fem.Function(velocity_space)
+    prescribed = []
+    if velocity is not None:
+        prescribed.append((value, compat.expression(velocity(boundary.x, boundary.t),
+                                                    velocity_space)))
+    return DirichletConditions([fem.dirichletbc(value, dofs, W.sub(VELOCITY))], prescribed)
+
+
+def normal_axis(boundary: Boundary) -> int:
+    """The coordinate axis normal to the straight ``boundary``.
+
+    int |n_j| ds equals the boundary length for the normal axis j and
+    vanishes for the others."""
+    import ufl  # deferred: this module stays importable without the FE stack
+    from dolfinx import fem
+    from mpi4py import MPI
+
+    mesh = boundary.problem.mesh
+    n = ufl.FacetNormal(mesh)
+
+    def integral(integrand) -> float:
+        return mesh.comm.allreduce(fem.assemble_scalar(fem.form(integrand * boundary.ds)),
+                                   op=MPI.SUM)
+
+    length = integral(1.0)
+    for axis in range(mesh.geometry.dim):
+        if abs(integral(abs(n[axis])) - length) <= 1e-10 * length:
+            return axis
+    raise ValueError(f"v.n = 0 on boundary {boundary.name!r} needs a straight boundary normal "
+                     "to a coordinate axis")
+
+
+def dirichlet_conditions(problem: FEMProblem, W, t) -> DirichletConditions:
+    """Every boundary's Dirichlet conditions, and a pressure pin if no boundary fixes
+    the pressure level."""
     missing = set(problem.boundary_names) - set(problem.boundary_conditions)
     if missing:
         raise ValueError(f"no boundary condition for {sorted(missing)}")
-    mesh = problem.mesh
-    fdim = mesh.topology.dim - 1
-    mesh.topology.create_connectivity(fdim, mesh.topology.dim)
-    x = ufl.SpatialCoordinate(mesh)
+    problem.mesh.topology.create_connectivity(problem.mesh.topology.dim - 1,
+                                              problem.mesh.topology.dim)
     conditions = DirichletConditions()
-    velocity_space, _ = W.sub(VELOCITY).collapse()
     for name, condition in problem.boundary_conditions.items():
-        tag = problem.boundary_names[name]
-        facets = problem.facet_tags.indices[problem.facet_tags.values == tag]
-        if condition.kind == "traction_free":
-            conditions.fixes_pressure = True
-        elif condition.kind in NORMAL_VELOCITY_KINDS:
-            component = W.sub(VELOCITY).sub(normal_axis(problem, name))
-            dofs = fem.locate_dofs_topological(component, fdim, facets)
-            conditions.bcs.append(fem.dirichletbc(PETSc.ScalarType(0), dofs, component))
-        else:  # no_slip, inflow
-            dofs = fem.locate_dofs_topological((W.sub(VELOCITY), velocity_space), fdim, facets)
-            value = fem.Function(velocity_space)
-            if condition.kind == "inflow":
-                expression = compat.expression(condition.velocity(x, t), velocity_space)
-                conditions.prescribed.append((value, expression))
-            conditions.bcs.append(fem.dirichletbc(value, dofs, W.sub(VELOCITY)))
+        part = condition.dirichlet(Boundary(problem, name, W, t))
+        conditions.bcs += part.bcs
+        conditions.prescribed += part.prescribed
+        conditions.fixes_pressure |= condition.fixes_pressure
     if not conditions.fixes_pressure:
         conditions.bcs.append(_pressure_pin(W))
     conditions.update()
@@ -93,8 +280,18 @@ def dirichlet_conditions(problem: FEMProblem, W, t: fem.Constant) -> DirichletCo
 
 
 def _pressure_pin(W):
+    from dolfinx import fem  # deferred: this module stays importable without the FE stack
+    from petsc4py import PETSc
+
+    from viscogrow.fem.spaces import PRESSURE
+
     _, dofs = W.sub(PRESSURE).collapse()
     owned = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
     dofs = np.asarray(dofs, dtype=np.int32)
     pinned = dofs[dofs < owned][:1] if W.mesh.comm.rank == 0 else dofs[:0]
     return fem.dirichletbc(PETSc.ScalarType(0), pinned, W.sub(PRESSURE))
+
+
+__all__ = ["BOUNDARY_CONDITIONS", "Boundary", "BoundaryCondition", "DirichletConditions",
+           "Frictionless", "Inflow", "NavierSlip", "NoSlip", "Traction", "dirichlet_conditions",
+           "normal_axis", "wall"]

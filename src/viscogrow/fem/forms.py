@@ -35,12 +35,13 @@ omega = dt_{n+1}/dt_n, ((1 + 2 omega)/(1 + omega), -(1 + omega), omega^2/(1 + om
 
 Momentum and growth, with sigma = sum_i S_i + eta_s E(v) - p I:
 
-    F_v = int sigma : grad w_v + Gamma (v - v_s).w_v - f.w_v dx + sum_navier int xi v.w_v ds
+    F_v = int sigma : grad w_v + Gamma (v - v_s).w_v - f.w_v dx + boundary terms
     F_p = -int (div v - g) q dx
 
-The Navier term is the weak tangential traction t.sigma.n = -xi v.t (v.n = 0
-is strong there, so v.w_v = (v.t)(w_v.t)). Every parameter is a
-``fem.Constant`` so one compiled form serves all parameter values and times.
+The boundary terms (a Navier slip's int xi v.w_v ds, prescribed tractions' -int h.w_v ds)
+and the entering stress S_in belong to the boundary conditions (``boundary.py``), which
+also give their strong parts. Every parameter is a ``fem.Constant`` so one compiled
+form serves all parameter values and times.
 """
 from __future__ import annotations
 
@@ -50,6 +51,7 @@ import ufl
 from dolfinx import fem
 from petsc4py import PETSc
 
+from viscogrow.fem.boundary import Boundary
 from viscogrow.fem.conformation import stress_of_log_conformation
 from viscogrow.fem.problem import FEMProblem
 from viscogrow.fem.spaces import PRESSURE, VELOCITY, as_symmetric_tensor, stress_index
@@ -130,7 +132,6 @@ class Forms:
     growth_rate: object            # UFL expression of g
     cauchy_stress: object          # UFL expression of sigma
     mode_stresses: list            # UFL tensors S_i
-    navier_slip: dict[str, fem.Constant]
 
 
 def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Function,
@@ -141,9 +142,10 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
     x = ufl.SpatialCoordinate(mesh)
     n = ufl.FacetNormal(mesh)
     h = ufl.CellDiameter(mesh)
-    ds = ufl.Measure("ds", domain=mesh, subdomain_data=problem.facet_tags)
     dS = ufl.Measure("dS", domain=mesh)
     t = time.t
+    boundaries = [(Boundary(problem, name, w.function_space, t), condition)
+                  for name, condition in problem.boundary_conditions.items()]
 
     fields = ufl.split(w)
     tests = ufl.TestFunctions(w.function_space)
@@ -179,10 +181,9 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
         elif problem.stabilisation == "supg":
             delta = 1 / ufl.sqrt(4 * ufl.dot(v, v) / h ** 2 + 4 / time.dt ** 2)
             F += delta * ufl.inner(R, ufl.dot(ufl.grad(T), v)) * ufl.dx
-        for name, tag in problem.boundary_names.items():
-            condition = problem.boundary_conditions[name]
-            S_in = condition.stress(x, t, i) if condition.stress is not None else 0 * S
-            F += -a * inflow * ufl.inner(S - S_in, T) * ds(tag)
+        for boundary, condition in boundaries:
+            S_in = condition.entering_stress(x, t, i)
+            F += -a * inflow * ufl.inner(S if S_in is None else S - S_in, T) * boundary.ds
         total_stress = total_stress + S
         mode_stresses.append(S)
     stress_residual = F
@@ -197,20 +198,16 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
         F += _constant(mesh, problem.drag) * ufl.dot(v - substrate, w_v) * ufl.dx
     if problem.body_force is not None:
         F += -ufl.dot(problem.body_force(x, t), w_v) * ufl.dx
-    navier_slip = {}
-    for name, condition in problem.boundary_conditions.items():
-        if condition.kind == "navier_slip":
-            navier_slip[name] = _constant(mesh, condition.slip)
-            F += navier_slip[name] * ufl.dot(v, w_v) * ds(problem.boundary_names[name])
-        if condition.kind in ("navier_slip", "traction_free") and condition.traction is not None:
-            F += -ufl.dot(condition.traction(x, t), w_v) * ds(problem.boundary_names[name])
+    for boundary, condition in boundaries:
+        F += condition.momentum_terms(v, w_v, boundary)
 
     J = ufl.derivative(F, w, ufl.TrialFunction(w.function_space))
-    P = block_preconditioner(problem, w, stress_residual, modes, eta_s, time, ds)
-    return Forms(F, J, P, modes, g, sigma, mode_stresses, navier_slip)
+    P = block_preconditioner(problem, w, stress_residual, modes, eta_s, time, boundaries)
+    return Forms(F, J, P, modes, g, sigma, mode_stresses)
 
 
-def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, eta_s, time, ds):
+def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, eta_s, time,
+                         boundaries):
     """Block-diagonal preconditioner form for the Newton-Krylov solver (``newton.py``).
 
     Eliminating S_i from its (mass-dominated) equation, S_i ~ c_i/(a_i alpha_0/dt + b_i) E(v),
@@ -243,7 +240,6 @@ def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, eta_s, 
     P += -p * q / eta_eff * ufl.dx
     if problem.drag:
         P += _constant(problem.mesh, problem.drag) * ufl.dot(u, w_v) * ufl.dx
-    for name, condition in problem.boundary_conditions.items():
-        if condition.kind == "navier_slip":
-            P += condition.slip * ufl.dot(u, w_v) * ds(problem.boundary_names[name])
+    for boundary, condition in boundaries:
+        P += condition.preconditioner_terms(u, w_v, boundary)
     return P

@@ -84,7 +84,8 @@ from mpi4py import MPI
 from viscogrow.expressions import Expression
 from viscogrow.fem.conformation import continuation_start
 from viscogrow.fem.pore import WINDOW_QUADRATURE_DEGREE, domain_integral
-from viscogrow.fem.problem import BoundaryCondition, FEMProblem
+from viscogrow.fem.boundary import Inflow, NoSlip, Traction, wall
+from viscogrow.fem.problem import FEMProblem
 from viscogrow.fem.stepping import FEMDivergence, solve_fem
 from viscogrow.geometry.grains import grain_forces, grains_mesh, porosity, random_grains
 from viscogrow.material import Material, MaxwellMode, growth_time_scale
@@ -192,13 +193,10 @@ def grain_cell_problem(params: GrainCellParameters, mesh, facet_tags, names,
                        start=None) -> FEMProblem:
     """The steady FEMProblem of the cell on its mesh; ``start`` = (velocity, stress)
     Functions on that mesh are Newton's first guess (default: zero)."""
-    wall = (BoundaryCondition("no_slip") if math.isinf(params.slip)
-            else BoundaryCondition("navier_slip", slip=params.slip))
-    inlet = BoundaryCondition("inflow", velocity=lambda x, t: inflow_state(params, x)[0],
-                              stress=lambda x, t, i: inflow_state(params, x)[1])
-    conditions = {"walls": wall, "inlet": inlet, "outlet": BoundaryCondition("traction_free")}
-    conditions.update({name: BoundaryCondition("no_slip")
-                       for name in names if name.startswith("grain_")})
+    inlet = Inflow(velocity=lambda x, t: inflow_state(params, x)[0],
+                   stress=lambda x, t, i: inflow_state(params, x)[1])
+    conditions = {"walls": wall(params.slip), "inlet": inlet, "outlet": Traction()}
+    conditions.update({name: NoSlip() for name in names if name.startswith("grain_")})
     mode = MaxwellMode.from_parameters(tau=params.relaxation_time, eta=params.viscosity)
     steady = params.steady_time * params.time_scale
     velocity, stress = start if start is not None else (None, None)

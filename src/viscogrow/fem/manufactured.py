@@ -55,7 +55,8 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from viscogrow.expressions import Expression
-from viscogrow.fem.problem import BoundaryCondition, FEMProblem, FEMResult
+from viscogrow.fem.boundary import Inflow, NavierSlip, Traction
+from viscogrow.fem.problem import FEMProblem, FEMResult
 from viscogrow.fem.spaces import as_symmetric_tensor
 from viscogrow.material import Material
 
@@ -237,13 +238,10 @@ class ManufacturedSolution:
         return lambda x, t: _vector_ufl(self._traction[name], x, t)
 
     def boundary_conditions(self) -> dict:
-        return {"wall_left": BoundaryCondition("inflow", velocity=self.velocity,
-                                               stress=self.stress),
-                "bottom": BoundaryCondition("navier_slip", slip=self.slip,
-                                            traction=self.traction("bottom")),
-                "wall_right": BoundaryCondition("traction_free",
-                                                traction=self.traction("wall_right")),
-                "top": BoundaryCondition("traction_free", traction=self.traction("top"))}
+        return {"wall_left": Inflow(self.velocity, stress=self.stress),
+                "bottom": NavierSlip(self.slip, traction=self.traction("bottom")),
+                "wall_right": Traction(self.traction("wall_right")),
+                "top": Traction(self.traction("top"))}
 
     def boundary_flux_signs(self, times) -> dict[str, tuple[float, float]]:
         """(min, max) of v.n on each boundary at ``times`` (for the assumptions above)."""

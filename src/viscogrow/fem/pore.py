@@ -91,7 +91,8 @@ from scipy.interpolate import BarycentricInterpolator
 from viscogrow import compat
 from viscogrow.expressions import Expression
 from viscogrow.fem.conformation import continuation_start
-from viscogrow.fem.problem import BoundaryCondition, FEMProblem
+from viscogrow.fem.boundary import Inflow, NoSlip, Traction, wall
+from viscogrow.fem.problem import FEMProblem
 from viscogrow.fem.stepping import FEMDivergence, solve_fem
 from viscogrow.geometry import channel_mesh
 from viscogrow.material import Material, MaxwellMode
@@ -216,14 +217,11 @@ def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
         return _reduced_state(fields, g * x[1] + v0)
 
     if params.drive == "through_flow":
-        bottom = BoundaryCondition("inflow", velocity=lambda x, t: state(x)[0],
-                                   stress=lambda x, t, i: state(x)[1])
+        bottom = Inflow(velocity=lambda x, t: state(x)[0], stress=lambda x, t, i: state(x)[1])
     else:
-        bottom = BoundaryCondition("no_slip")
-    top = (BoundaryCondition("inflow", velocity=lambda x, t: state(x)[0])
-           if params.outlet == "developed" else BoundaryCondition("traction_free"))
-    wall = (BoundaryCondition("no_slip") if math.isinf(params.slip)
-            else BoundaryCondition("navier_slip", slip=params.slip))
+        bottom = NoSlip()
+    top = (Inflow(velocity=lambda x, t: state(x)[0]) if params.outlet == "developed"
+           else Traction())
     mode = MaxwellMode.from_parameters(tau=params.relaxation_time, eta=params.viscosity)
     steady = params.steady_time * reduced.parameters.time_scale
 
@@ -238,7 +236,8 @@ def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
 
     problem = FEMProblem(
         mesh, facet_tags, names, Material((mode,)), Expression.parse(params.growth_rate),
-        {"wall_left": wall, "wall_right": wall, "bottom": bottom, "top": top},
+        {"wall_left": wall(params.slip), "wall_right": wall(params.slip), "bottom": bottom,
+         "top": top},
         end_time=steady, dt=steady / params.steady_steps, scheme="euler",
         stress_formulation=params.stress_formulation,
         initial_stress=start_stress, initial_velocity=start_velocity)

@@ -15,7 +15,8 @@ asks for them). The Cauchy stress is sigma = sum_i S_i + eta_s (...) - p I.
 
 Callables describing fields take the UFL spatial coordinate ``x`` and the
 time ``t`` (a ``dolfinx.fem.Constant``) and return UFL expressions, so that
-every form is compiled once and reused at all times.
+every form is compiled once and reused at all times. Boundary conditions are the
+objects of :mod:`viscogrow.fem.boundary`, by boundary name.
 """
 from __future__ import annotations
 
@@ -25,45 +26,10 @@ from typing import Any, Callable
 import numpy as np
 
 from viscogrow.expressions import Expression
+from viscogrow.fem.boundary import BoundaryCondition
 from viscogrow.material import Material
 
 STRESS_FORMULATIONS = ("stress", "log_conformation")
-BOUNDARY_KINDS = ("frictionless", "symmetry", "no_slip", "navier_slip",
-                  "traction_free", "inflow")
-
-
-@dataclass
-class BoundaryCondition:
-    """A boundary condition, attached to a boundary by name in :class:`FEMProblem`.
-
-    ``frictionless`` and ``symmetry``: v.n = 0, zero tangential traction.
-    ``no_slip``: v = 0.
-    ``navier_slip``: v.n = 0, tangential traction t.sigma.n = -slip v.t + h.t
-    (``slip`` is the friction coefficient xi of the SI, in Pa s / m).
-    ``traction_free``: sigma n = h (an outlet).
-    h = traction(x, t), a vector (default 0).
-    ``inflow``: v = velocity(x, t); where v.n < 0 the material enters with
-    the excess stress stress(x, t, mode_index) (default stress-free).
-
-    v.n = 0 is imposed strongly and needs an axis-aligned straight boundary.
-    On every boundary, material that enters (v.n < 0) without a prescribed
-    stress enters stress-free.
-    """
-
-    kind: str
-    slip: float = 0.0
-    velocity: Callable[[Any, Any], Any] | None = None
-    stress: Callable[[Any, Any, int], Any] | None = None
-    traction: Callable[[Any, Any], Any] | None = None
-
-    def __post_init__(self):
-        if self.kind not in BOUNDARY_KINDS:
-            raise ValueError(f"unknown boundary condition {self.kind!r} "
-                             f"(known: {', '.join(BOUNDARY_KINDS)})")
-        if self.kind == "inflow" and self.velocity is None:
-            raise ValueError("an inflow boundary needs a velocity")
-        if self.kind == "navier_slip" and self.slip < 0:
-            raise ValueError("the Navier slip coefficient xi must be >= 0")
 
 
 @dataclass

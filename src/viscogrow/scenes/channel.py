@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 
+from ..fem.boundary import Frictionless, Inflow, NavierSlip, NoSlip, Traction
 from ..outputs import (RunContext, RunResult, SceneFailure, finish_legend, new_figure,
                        save_figure, weissenberg_label)
 from .fem_study import FEMSection, build_problem, fem_run_result, solve
@@ -43,10 +44,10 @@ class Section(FEMSection):
 
 def _frictionless(section: Section) -> bool:
     """The paper's channel: the closed form applies."""
-    kinds = {name: b.kind for name, b in section.boundaries.items()}
-    return section.mesh.file is None and kinds == {
-        "wall_left": "frictionless", "wall_right": "frictionless",
-        "bottom": "symmetry", "top": "traction_free"}
+    conditions = {name: b.condition_class for name, b in section.boundaries.items()}
+    return section.mesh.file is None and conditions == {
+        "wall_left": Frictionless, "wall_right": Frictionless,
+        "bottom": Frictionless, "top": Traction}
 
 
 def check(config) -> tuple[str, str] | None:
@@ -109,12 +110,12 @@ def _stokes_errors(config, problem, result) -> dict[str, float]:
     from ..reference import darcy_permeability, navier_slip_channel_flow
 
     walls = [b for name, b in config.channel.boundaries.items() if name.startswith("wall")]
-    if not walls or any(b.kind not in ("navier_slip", "no_slip") for b in walls):
+    if not walls or any(b.condition_class not in (NavierSlip, NoSlip) for b in walls):
         return {}
-    slip = math.inf if walls[0].kind == "no_slip" else walls[0].slip
+    slip = math.inf if walls[0].condition_class is NoSlip else walls[0].slip or 0.0
     inflow = config.channel.boundaries.get("bottom")
     mean_inflow = 0.0
-    if inflow is not None and inflow.kind == "inflow":
+    if inflow is not None and inflow.condition_class is Inflow:
         from ..expressions import Expression
 
         mean_inflow = float(np.mean(Expression.parse(inflow.velocity[1])(

@@ -11,15 +11,18 @@ A scene section holds three sub-sections::
       top:        {kind: traction_free}
     fem: {scheme: bdf2, linear_solver: mumps, ...}   # discretisation and solver
 
-Kinds: frictionless, symmetry (v.n = 0, no tangential traction), no_slip,
-navier_slip (tangential traction -slip v.t), traction_free (an outlet), inflow
-(velocity components and, optionally, the entering excess stress
-[S_xx, S_xy, S_yy] of every mode, as expressions of x, y, t).
+Kinds (the classes of :mod:`viscogrow.fem.boundary`, :data:`BOUNDARY_CONDITIONS`):
+frictionless, symmetry (v.n = 0, no tangential traction), no_slip, navier_slip
+(tangential traction -slip v.t, plus optional ``traction`` data), traction_free (an
+outlet; optional ``traction: [h_x, h_y]``, sigma n = h), inflow (velocity components
+and, optionally, the entering excess stress [S_xx, S_xy, S_yy] of every mode). Data
+are expressions of x, y, t; a key that the kind does not take is an error.
 :func:`build_problem` turns the section into a :class:`viscogrow.fem.FEMProblem`
 and :func:`fem_run_result` the solver's output into a :class:`RunResult`.
 """
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, Optional, Union
 
 import numpy as np
@@ -27,9 +30,9 @@ from pydantic import Field, model_validator
 
 from ..config import NonNegativeNumber, PositiveNumber, Section
 from ..expressions import Expression, ExpressionError
+from ..fem.boundary import BOUNDARY_CONDITIONS
 from ..outputs import RunContext, RunResult
 
-BOUNDARY_KINDS = ("frictionless", "symmetry", "no_slip", "navier_slip", "traction_free", "inflow")
 
 
 class MeshSection(Section):
@@ -59,23 +62,47 @@ def _parse(expression: Union[float, str], key: str) -> Expression:
         raise ValueError(f"{key}: {err}") from None
 
 
+# the data keys of a boundary: (number of components, what they are)
+BOUNDARY_DATA = {"velocity": (2, "[v_x, v_y]"), "traction": (2, "[h_x, h_y]"),
+                 "stress": (3, "[S_xx, S_xy, S_yy]")}
+
+
 class BoundarySection(Section):
+    """One boundary's condition: ``kind``, a key of
+    :data:`viscogrow.fem.boundary.BOUNDARY_CONDITIONS`, and the parameters of that
+    condition's class: ``slip`` (navier_slip), ``velocity`` (inflow, required),
+    ``stress`` (inflow: the entering excess stress of every mode), ``traction``
+    (navier_slip, traction_free), as lists of expressions of x, y, t."""
+
     kind: str
-    slip: NonNegativeNumber = 0.0
+    slip: Optional[NonNegativeNumber] = None
     velocity: Optional[list[Union[float, str]]] = None
     stress: Optional[list[Union[float, str]]] = None
+    traction: Optional[list[Union[float, str]]] = None
+
+    @property
+    def condition_class(self) -> type:
+        return BOUNDARY_CONDITIONS[self.kind]
 
     @model_validator(mode="after")
     def _check(self) -> "BoundarySection":
-        if self.kind not in BOUNDARY_KINDS:
-            raise ValueError(f"kind: expected one of {', '.join(BOUNDARY_KINDS)}, got {self.kind!r}")
-        if self.kind == "inflow" and (self.velocity is None or len(self.velocity) != 2):
-            raise ValueError("velocity: an inflow needs two components [v_x, v_y]")
-        if self.stress is not None and len(self.stress) != 3:
-            raise ValueError("stress: expected three components [S_xx, S_xy, S_yy]")
-        for name in ("velocity", "stress"):
-            for component in getattr(self, name) or []:
-                _parse(component, name)
+        if self.kind not in BOUNDARY_CONDITIONS:
+            raise ValueError(f"kind: expected one of {', '.join(BOUNDARY_CONDITIONS)}, "
+                             f"got {self.kind!r}")
+        parameters = {f.name: f for f in dataclasses.fields(self.condition_class)}
+        for key in ("slip", *BOUNDARY_DATA):
+            if getattr(self, key) is not None and key not in parameters:
+                raise ValueError(f"{key}: not a parameter of kind {self.kind} "
+                                 f"(it takes {', '.join(parameters) or 'none'})")
+        for key, parameter in parameters.items():
+            if getattr(self, key) is None and parameter.default is dataclasses.MISSING:
+                raise ValueError(f"{key}: kind {self.kind} needs it")
+        for key, (length, meaning) in BOUNDARY_DATA.items():
+            components = getattr(self, key)
+            if components is not None and len(components) != length:
+                raise ValueError(f"{key}: expected {length} components {meaning}")
+            for component in components or []:
+                _parse(component, key)
         return self
 
 
@@ -144,19 +171,23 @@ class FEMSection(Section):
 
 
 def _boundary_condition(section: BoundarySection):
-    import ufl
+    """The condition object of a section, its expressions as callables of (x, t)."""
+    import ufl  # deferred: validating a study must not load the finite-element stack
 
-    from ..fem import BoundaryCondition
+    def vector(components):
+        parsed = [Expression.parse(c) for c in components]
+        return lambda x, t: ufl.as_vector([c.to_ufl(x, t) for c in parsed])
 
-    velocity = stress = None
-    if section.velocity is not None:
-        components = [Expression.parse(c) for c in section.velocity]
-        velocity = lambda x, t: ufl.as_vector([c.to_ufl(x, t) for c in components])  # noqa: E731
-    if section.stress is not None:
-        xx, xy, yy = (Expression.parse(c) for c in section.stress)
-        stress = lambda x, t, mode: ufl.as_matrix(  # noqa: E731
+    def symmetric_tensor(components):  # the same entering stress for every mode
+        xx, xy, yy = (Expression.parse(c) for c in components)
+        return lambda x, t, mode: ufl.as_matrix(
             [[xx.to_ufl(x, t), xy.to_ufl(x, t)], [xy.to_ufl(x, t), yy.to_ufl(x, t)]])
-    return BoundaryCondition(section.kind, slip=section.slip, velocity=velocity, stress=stress)
+
+    converters = {"slip": float, "velocity": vector, "traction": vector,
+                  "stress": symmetric_tensor}
+    given = {key: convert(getattr(section, key)) for key, convert in converters.items()
+             if getattr(section, key) is not None}
+    return section.condition_class(**given)
 
 
 def build_problem(config, section: FEMSection, context: RunContext):
