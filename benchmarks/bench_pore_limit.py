@@ -6,14 +6,14 @@ loses its bound (:mod:`viscogrow.reduced.pore`): that end is the model's. For th
 drives of the bundled pores (through-flow l = 4L with the developed outlet, the
 dead-end cavity l = 8L with the traction-free one) and the two starts of
 ``porous.start`` (``reduced``: the reduced fields at each g tau; ``continuation``:
-the previous FEM state, :func:`viscogrow.fem.pore.continue_pore_fem`), the table
+the previous FEM state, :func:`viscogrow.scenes.porous.pore_fem.continue_pore_fem`), the table
 gives the last g tau on the grid 0, 0.05, ..., 0.4, 0.41, ... that converged, on two
 meshes (the refinement check), with the errors of k against the reduced model and
-the jet strength (:func:`viscogrow.fem.pore.jet_strength`) there, and the wall time
+the jet strength (:func:`viscogrow.scenes.porous.pore_fem.jet_strength`) there, and the wall time
 of the whole sweep up to the first failure.
 
 A second table does the same for the bundled grain cells (``porous-grain``,
-``porous-packing``; :mod:`viscogrow.fem.grain_cell`, continued in g tau with
+``porous-packing``; :mod:`viscogrow.scenes.porous.grain_cell`, continued in g tau with
 bisection) in both stress formulations (``stress``, ``log_conformation``) and two
 grain mesh sizes: the end of each branch, and the drag on grain 0 at a g tau below
 both ends (its convergence with the grain mesh).
@@ -32,8 +32,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from viscogrow.fem import FEMDivergence
-from viscogrow.fem.grain_cell import GrainCellDivergence, GrainCellParameters, Packing, solve_grain_cell
-from viscogrow.fem.pore import PoreFEMParameters, continue_pore_fem, solve_pore_fem
+from viscogrow.scenes.porous.cell import GrainCellParameters, Packing
+from viscogrow.scenes.porous.grain_cell import GrainCellDivergence, solve_grain_cell
+from viscogrow.scenes.porous.pore_fem import PoreFEMParameters, continue_pore_fem, solve_pore_fem
 from viscogrow.reduced.pore import continue_in_gtau
 
 GRID = np.round(np.concatenate([np.arange(0.0, 0.4, 0.05), np.arange(0.4, 0.525, 0.01)]), 6)

@@ -142,7 +142,7 @@ def test_porous_fem_agrees_with_the_reduced_model(tmp_path):
     """The 2-D pore (P2/P1, DG1 stresses, h = 0.25) in its developed middle: tau = 0 gives
     k0 (both definitions), and at g tau = 0.1 both FEM permeabilities are within 1e-3
     of the reduced model's (measured 3e-4 for the multiplier, 8e-5 for the stress at
-    this mesh; fem.pore's tests show them falling with h)."""
+    this mesh; scenes.porous.pore_fem's tests (test_fem_pore.py) show them falling with h)."""
     out, h5 = run(tmp_path, "porous-fem", "--set", "sweep={material.tau: [0.0, 0.1]}")
     with h5:
         assert abs(h5["summary/k_ratio"][0] - 1) < 1e-4

@@ -1,4 +1,4 @@
-"""The grain cell (:mod:`viscogrow.fem.grain_cell`): the published drag on a confined
+"""The grain cell (:mod:`viscogrow.scenes.porous.grain_cell`): the published drag on a confined
 cylinder, the empty cell's exact and reduced-model permeabilities, and the
 ``geometry: grains`` studies from the CLI."""
 from __future__ import annotations
@@ -9,7 +9,8 @@ import pytest
 
 from conftest import run_cli
 from test_cli_errors import _check_one_line_error
-from viscogrow.fem.grain_cell import GrainCellDivergence, GrainCellParameters, solve_grain_cell
+from viscogrow.scenes.porous.cell import GrainCellParameters
+from viscogrow.scenes.porous.grain_cell import GrainCellDivergence, solve_grain_cell
 from viscogrow.reduced.pore import PoreParameters, solve_pore
 
 # Hulsen, Fattal & Kupferman, J. Non-Newt. Fluid Mech. 127 (2005) 27 (Alves, Pinho &
@@ -95,7 +96,7 @@ def test_bundled_grain_studies_write_k_cell_and_forces(tmp_path, study, grains):
 
 def test_grain_run_beyond_the_end_of_the_branch_fails_and_keeps_it(tmp_path):
     """The single grain continued towards g tau = 0.2: the branch ends near 0.10 (the
-    stress boundary layers on the grain, fem.grain_cell's docstring; measured 0.10 and
+    stress boundary layers on the grain, scenes.porous.grain_cell's docstring; measured 0.10 and
     0.116 with the grain mesh halved). The run exits 1 with the reason, results.h5 is
     'failed' and keeps the branch and end_of_branch (within one step, 0.025, of 0.10)."""
     out = tmp_path / "beyond"

@@ -241,15 +241,14 @@ def normal_axis(boundary: Boundary) -> int:
     int |n_j| ds equals the boundary length for the normal axis j and
     vanishes for the others."""
     import ufl  # deferred: this module stays importable without the FE stack
-    from dolfinx import fem
-    from mpi4py import MPI
+
+    from viscogrow.fem.measure import integrate
 
     mesh = boundary.problem.mesh
     n = ufl.FacetNormal(mesh)
 
     def integral(integrand) -> float:
-        return mesh.comm.allreduce(fem.assemble_scalar(fem.form(integrand * boundary.ds)),
-                                   op=MPI.SUM)
+        return integrate(mesh, integrand * boundary.ds)
 
     length = integral(1.0)
     for axis in range(mesh.geometry.dim):

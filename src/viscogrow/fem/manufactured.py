@@ -51,11 +51,11 @@ import numpy as np
 import sympy
 import ufl
 from dolfinx import fem
-from mpi4py import MPI
 from petsc4py import PETSc
 
 from viscogrow.expressions import Expression
 from viscogrow.fem.boundary import Inflow, NavierSlip, Traction
+from viscogrow.fem.measure import integrate
 from viscogrow.fem.problem import FEMProblem, FEMResult
 from viscogrow.fem.spaces import as_symmetric_tensor
 from viscogrow.material import Material
@@ -277,8 +277,7 @@ class ManufacturedSolution:
         t = fem.Constant(mesh, PETSc.ScalarType(result.t[-1]))
 
         def norm(expression) -> float:
-            local = fem.assemble_scalar(fem.form(ufl.inner(expression, expression) * ufl.dx))
-            return math.sqrt(mesh.comm.allreduce(local, op=MPI.SUM))
+            return math.sqrt(integrate(mesh, ufl.inner(expression, expression) * ufl.dx))
 
         v, p = self.velocity(x, t), self.pressure(x, t)
         S = ufl.as_tensor([self.stress(x, t, i) for i in range(len(self.material.modes))])
@@ -292,8 +291,7 @@ class ManufacturedSolution:
 def mesh_spacing(mesh) -> float:
     """sqrt(area / cells): the mean element size, for convergence rates on
     unstructured meshes (whose cells do not exactly halve with the nominal size)."""
-    area = mesh.comm.allreduce(fem.assemble_scalar(fem.form(
-        fem.Constant(mesh, PETSc.ScalarType(1.0)) * ufl.dx(domain=mesh))), op=MPI.SUM)
+    area = integrate(mesh, fem.Constant(mesh, PETSc.ScalarType(1.0)) * ufl.dx(domain=mesh))
     return math.sqrt(area / mesh.topology.index_map(mesh.topology.dim).size_global)
 
 

@@ -104,9 +104,8 @@ def _stokes_errors(config, problem, result) -> dict[str, float]:
     flow (relative L2 errors of v and grad p) and the measured permeability
     k = int v_y / int (-dp/dy) (exact for v_y = (g y + v0) h(x)) against k0."""
     import ufl
-    from dolfinx import fem
-    from mpi4py import MPI
 
+    from ..fem.measure import integrate
     from ..reference import darcy_permeability, navier_slip_channel_flow
 
     walls = [b for name, b in config.channel.boundaries.items() if name.startswith("wall")]
@@ -127,7 +126,7 @@ def _stokes_errors(config, problem, result) -> dict[str, float]:
                                                      mean_inflow)[:2])
 
     def integral(form) -> float:
-        return mesh.comm.allreduce(fem.assemble_scalar(fem.form(form * ufl.dx)), op=MPI.SUM)
+        return integrate(mesh, form * ufl.dx)
 
     v, p = result.velocity, result.pressure
     error = math.sqrt(integral(ufl.inner(v - v_exact, v - v_exact)) / integral(ufl.inner(v_exact, v_exact)))

@@ -1,23 +1,384 @@
-"""The porous scene's ``fem`` level on the pore (:mod:`viscogrow.fem.pore`): fed by the
-reduced model's developed state, started from it or from the FEM's own continuation."""
+"""The porous scene's ``fem`` level on the pore: the 2-D pore of the SI ("Viscoelastic
+Growing Fluid in Porous Media") with the FEM.
+
+Geometry: the channel |x| < L, 0 < y < l of :func:`viscogrow.geometry.channel_mesh`,
+Navier-slip (or no-slip) walls at x = +-L, one Maxwell mode (eta, tau), uniform
+growth g. Two drives at y = 0:
+
+- ``through_flow``: the developed state of the 1-D reduced model
+  (:mod:`viscogrow.reduced.pore`) enters: v = (F(x), v0 (H(x) + 1/2)) and the
+  excess stress S = [[C, v0 B], [v0 B, A + v0^2 D]] (``PoreSolution.fields_at(0)``),
+  continued to x < 0 by the symmetry of the pore (F, B odd; H, C, D, A even);
+- ``dead_end``: v = 0; the pore is filled by growth alone (v0 = 0).
+
+and two outlets at y = l: ``developed`` prescribes the reduced velocity there too
+(the stress leaves freely: v.n > 0), ``traction_free`` is sigma n = 0. The reduced
+ansatz is an exact steady solution of the 2-D equations, so with the developed
+outlet the FEM and the reduced model differ only by the discretisation. A
+traction-free outlet disturbs the flow upstream more slowly than Stokes' end modes
+would: measured at g tau = 0.1, h = L/8, window (L, 2L), the error of k_multiplier
+is 2.4e-4 for l = 6L and 5e-5 for l = 8L (1.6e-5 and 2e-5 for k_stress).
+
+Steady state: the growing-Maxwell equations without dS/dt, solved by Newton's
+method as one implicit-Euler step of length ``steady_time`` (1e8 time units: the
+term a (S - S_old)/dt is 1e-8 of the others; ``steady_steps`` > 1 marches there
+instead), started from the reduced model's fields at every height (u = g y + v0),
+which are the answer in the developed region. Continuation in g tau is the
+reduced branch (:func:`viscogrow.reduced.pore.continue_in_gtau`), whose solutions
+are passed as ``reduced``. tau = 0 is one Stokes solve.
+
+Permeability, measured in the developed middle y1 < y < y2 with the weight
+w(y) = (y - y1)^4 (y2 - y)^4 (zero outside, C^3 at y1 and y2):
+
+    k_multiplier = int v_y w dA / int p w' dA         = <v_y> / (-d<p>/dy)
+    k_stress     = int v_y w dA / (-int sigma_yy w' dA) = <v_y> / (d<sigma_yy>/dy)
+
+with <.> the mean across the pore and sigma_yy = S_yy - p the axial Cauchy stress.
+Integration by parts, int f' w dy = -int f w' dy, turns the gradients into domain
+integrals of the fields themselves (no derivative of the discontinuous stress);
+both are exact for the developed state, where <v_y> is linear in y and <p>,
+<sigma_yy> quadratic, because w is symmetric about the window's centre y_m:
+they return the ratios at y = y_m.
+
+The two definitions (both reported):
+
+- ``k_multiplier`` is the paper's: Darcy's law for the multiplier p of div v = g
+  (SI eq. ``darcy-visc``), the reduced model's 1/G;
+- ``k_stress`` is what a measurement sees: the mean axial normal stress, whose
+  gradient the wall shear balances (y-momentum averaged across the pore):
+  d<sigma_yy>/dy = -sigma_xy(L)/L. In the reduced model this is
+  -L / B(L) (:func:`reduced_stress_permeability`), and from the averaged
+  y-momentum row, 1/k_stress = 1/k_multiplier + 2 g <D>: they differ by the
+  growing axial normal stress u^2 D(x), and agree for tau = 0 (D = 0) or g = 0
+  (S_yy does not depend on y). Both are k0 = L/xi + L^2/(3 eta) at tau = 0.
+
+The profile v_y(x)/<v_y> is sampled across the pore at mid-window, with <v_y>
+its Gauss-Legendre mean across the pore.
+
+What it shows (no-slip, l = 4L, h = L/8, developed outlet): k/k0 = 1.32588 (g tau
+= 0.1), 2.14964 (0.3), 2.6636 (0.4), the reduced values to 4e-5; from 0.45 on, as
+the midline stretching 2 g tau H(0) nears 1, the multiplier's k falls below the
+reduced one (relative 2.7e-4 at 0.45, 5.0e-3 at 0.49, 3.1e-2 at 0.51; k_stress
+9e-4, 2.6e-3, 8e-3): the strand A ~ x^p (p -> 0) of the stagnation line is not
+resolved, and its numerical y-variation leaks into p. The reduced model's own
+polynomial A oscillates there, so the inflow and the start take A from its row
+(:func:`viscogrow.reduced.pore.midline_strand`); with it Newton converges up to
+g tau = 0.51 on L/4 and L/8, next to the branch's end at 0.5184, which is the
+model's (benchmarks/bench_pore_limit.py). The developed profiles carry no jet:
+v_y/<v_y> at the midline is 1.4984, 1.4875, 1.4686 at g tau = 0.1, 0.3, 0.49, the
+reduced values to 3e-4.
+
+The jet is an end effect: in the dead-end cavity (l = 8L, traction-free open end)
+the midline speed rises towards the open end, where the midline strand's axial
+tension must vanish, to v_y(0, y)/<v_y> = 3.9 at g tau = 0.5 (1.54 for growing
+Stokes), the "fast lane" of the SI's fig:jet (:func:`jet_strength`): its peak moves by
+a few percent under refinement (3.80, 3.94 at g tau = 0.3 on L/4, L/8) while it narrows
+below the grid's 0.1L, the strand meeting the free end being a singular point. From the
+reduced fields Newton converges there only up to g tau = 0.15 (they are the
+developed state, not the flow at the ends); :func:`continue_pore_fem` reaches 0.5.
+"""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, replace
+from typing import get_args
 
 import numpy as np
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+from scipy.integrate import simpson
+from scipy.interpolate import BarycentricInterpolator
 
-from ...runs import RunContext, RunResult, SceneFailure
+from viscogrow import compat
+from viscogrow.continuation import StepFailed, continue_branch
+from viscogrow.fem.boundary import Inflow, NoSlip, Traction, wall
+from viscogrow.fem.conformation import continuation_start
+from viscogrow.fem.fields import FieldWriter
+from viscogrow.fem.measure import sample
+from viscogrow.fem.problem import FEMProblem
+from viscogrow.fem.stepping import FEMDivergence, solve_fem
+from viscogrow.geometry.rectangles import channel_mesh
+from viscogrow.reduced.pore import PoreParameters, PoreSolution, midline_strand, solve_pore
+from viscogrow.reference import darcy_permeability
+from viscogrow.runs import RunContext, RunResult, SceneFailure
+
 from .reduced import reduced_branch
+from .schema import Drive, Outlet
+from .steady import steady_problem, weighted_permeability
+
+
+PROFILE_FIELDS = {"F": -1, "H": 1, "B": -1, "C": 1, "D": 1, "A": 1}  # name: parity in x
+
+
+@dataclass(frozen=True)
+class PoreFEMParameters:
+    """A pore |x| < L, 0 < y < l and its mesh (sizes ``mesh_size`` inside, ``wall_mesh_size``
+    at the walls, graded over ``grading_distance``); the measuring window is
+    ``window`` = (y1, y2) (default: (l/4, 3l/4) with the developed outlet, (l/4, l/2)
+    with the traction-free one, whose disturbance reaches further upstream)."""
+
+    half_width: float = 1.0
+    length: float = 4.0
+    viscosity: float = 1.0
+    relaxation_time: float = 0.0
+    slip: float = math.inf            # Navier xi; inf: no-slip
+    growth_rate: float = 1.0
+    mean_inflow: float = 1.0          # v0 (ignored by the dead end)
+    drive: str = "through_flow"       # "through_flow" | "dead_end"
+    outlet: str = "developed"         # "developed" | "traction_free"
+    mesh_size: float = 0.25
+    wall_mesh_size: float | None = None
+    grading_distance: float | None = None
+    window: tuple[float, float] | None = None
+    reduced_points: int = 48          # collocation points of the reduced inflow/start
+    profile_points: int = 41
+    grid_points: tuple[int, int] = (21, 41)   # (nx odd, ny) velocity samples (the jet)
+    steady_time: float = 1e8          # in units of the reduced model's time scale ...
+    steady_steps: int = 1             # ... marched in this many implicit-Euler steps
+    stress_formulation: str = "stress"  # | "log_conformation" (viscogrow.fem.conformation)
+
+    def __post_init__(self):
+        for key, allowed in (("drive", get_args(Drive)), ("outlet", get_args(Outlet))):
+            if getattr(self, key) not in allowed:
+                raise ValueError(f"unknown {key} {getattr(self, key)!r} ({' | '.join(allowed)})")
+        y1, y2 = self.measuring_window
+        if not 0 <= y1 < y2 <= self.length:
+            raise ValueError(f"window: expected 0 <= y1 < y2 <= {self.length}, got {self.window}")
+
+    @property
+    def measuring_window(self) -> tuple[float, float]:
+        if self.window is not None:
+            return self.window
+        if self.outlet == "developed":
+            return (self.length / 4, 3 * self.length / 4)
+        return (self.length / 4, self.length / 2)
+
+    @property
+    def reduced(self) -> PoreParameters:
+        """The same pore for the 1-D reduced model."""
+        return PoreParameters(half_width=self.half_width, viscosity=self.viscosity,
+                              slip=self.slip,
+                              mean_inflow=0.0 if self.drive == "dead_end" else self.mean_inflow,
+                              relaxation_time=self.relaxation_time,
+                              growth_rate=self.growth_rate, points=self.reduced_points)
+
+
+def reduced_stress_permeability(solution: PoreSolution) -> float:
+    """k_stress of the reduced model: <v_y> / (d<sigma_yy>/dy) = u / (-u B(L)/L) = -L/B(L)."""
+    return -solution.parameters.half_width / solution.B[-1]
+
+
+def _profile_functions(mesh, reduced: PoreSolution, degree: int = 4) -> dict[str, fem.Function]:
+    """The reduced fields F, H, B, C, D, A(x) as P4 functions of x on the mesh, from the
+    barycentric interpolant on the collocation nodes (A: from
+    :func:`viscogrow.reduced.pore.midline_strand`), continued by parity to x < 0."""
+    space = compat.function_space(mesh, compat.element(mesh, "Lagrange", degree))
+    functions = {}
+    for name, parity in PROFILE_FIELDS.items():
+        profile = (midline_strand(reduced) if name == "A"
+                   else BarycentricInterpolator(reduced.x, getattr(reduced, name)))
+        function = fem.Function(space)
+        function.interpolate(lambda X, f=profile, s=parity:
+                             np.where(X[0] >= 0, 1.0, float(s)) * f(np.abs(X[0])))
+        functions[name] = function
+    return functions
+
+
+def _reduced_state(fields: dict, axial):
+    """(v, S) of the reduced ansatz at the axial speed u (UFL)."""
+    F, H, B, C, D, A = (fields[name] for name in PROFILE_FIELDS)
+    velocity = ufl.as_vector([F, axial * (H + 0.5)])
+    stress = ufl.as_matrix([[C, axial * B], [axial * B, A + axial**2 * D]])
+    return velocity, stress
+
+
+def pore_mesh(params: PoreFEMParameters, comm: MPI.Comm = MPI.COMM_WORLD):
+    """(mesh, facet_tags, names) of the pore."""
+    return channel_mesh(params.half_width, params.length, params.mesh_size,
+                        params.wall_mesh_size, params.grading_distance, comm=comm)
+
+
+def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
+                 comm: MPI.Comm = MPI.COMM_WORLD, mesh=None,
+                 start: tuple | None = None) -> tuple[FEMProblem, PoreSolution]:
+    """The steady FEMProblem of the pore and the reduced solution behind its inflow.
+
+    Newton starts from the reduced fields, or from ``start`` = (velocity, stress), UFL
+    of a converged FEM state on the same ``mesh`` (= :func:`pore_mesh`'s triple; built
+    here if None): the FEM's own continuation in g tau (stress None: the reduced one)."""
+    reduced = reduced or solve_pore(params.reduced)
+    if reduced.parameters != replace(params.reduced, points=reduced.parameters.points):
+        raise ValueError(f"reduced: a solution for {params.reduced}, got one for "
+                         f"{reduced.parameters}")
+    if not reduced.converged:
+        raise ValueError(f"the reduced pore has no steady state here: {reduced.message}")
+    mesh, facet_tags, names = mesh or pore_mesh(params, comm)
+    fields = _profile_functions(mesh, reduced)
+    g, v0 = reduced.parameters.growth_rate, reduced.parameters.mean_inflow
+
+    def state(x):
+        return _reduced_state(fields, g * x[1] + v0)
+
+    if params.drive == "through_flow":
+        bottom = Inflow(velocity=lambda x, t: state(x)[0], stress=lambda x, t, i: state(x)[1])
+    else:
+        bottom = NoSlip()
+    top = (Inflow(velocity=lambda x, t: state(x)[0]) if params.outlet == "developed"
+           else Traction())
+    def start_velocity(x):
+        return state(x)[0] if start is None else start[0]
+
+    def start_stress(x, i):
+        if start is not None and start[1] is not None:
+            return start[1]
+        S = state(x)[1]
+        return ufl.as_vector([S[0, 0], S[0, 1], S[1, 1]])
+
+    problem = steady_problem(
+        mesh, facet_tags, names,
+        {"wall_left": wall(params.slip), "wall_right": wall(params.slip), "bottom": bottom,
+         "top": top},
+        viscosity=params.viscosity, relaxation_time=params.relaxation_time,
+        growth_rate=params.growth_rate,
+        steady_time=params.steady_time * reduced.parameters.time_scale,
+        steps=params.steady_steps, stress_formulation=params.stress_formulation,
+        initial_stress=start_stress, initial_velocity=start_velocity)
+    return problem, reduced
+
+
+def measure_permeability(mesh, velocity, pressure, stress, window) -> dict[str, float]:
+    """k_multiplier and k_stress in the window (y1, y2) with the weight
+    w = (y - y1)^4 (y2 - y)^4 (:func:`.steady.weighted_permeability`); ``stress`` is the
+    total excess stress (a 3-component Function)."""
+    y1, y2 = window
+    y = ufl.SpatialCoordinate(mesh)[1]
+    inside = ufl.And(y > y1, y < y2)
+    distance = (y - y1) * (y2 - y)
+    weight = ufl.conditional(inside, distance**4, 0.0)
+    slope = ufl.conditional(inside, 4 * distance**3 * (y1 + y2 - 2 * y), 0.0)
+    k_multiplier, k_stress = weighted_permeability(mesh, velocity, pressure, stress, weight, slope)
+    return {"k_multiplier": k_multiplier, "k_stress": k_stress}
+
+
+def velocity_profile(mesh, velocity, half_width: float, height: float, points: int):
+    """x and v_y(x)/<v_y> across the pore at y = height (Gauss-Legendre mean)."""
+    nodes, weights = np.polynomial.legendre.leggauss(points)
+    x = half_width * nodes
+    v_y = sample(mesh, velocity, np.column_stack([x, np.full(points, height)]))[:, 1]
+    return x, v_y / (weights @ v_y / 2)
+
+
+def velocity_grid(mesh, velocity, half_width: float, length: float, points: tuple[int, int]):
+    """x (nx), y (ny) and v_x, v_y (ny, nx) on a grid inside the pore (for the jet figure)."""
+    inset = 1e-9 * max(half_width, length)  # keep the corner points inside the mesh
+    x = np.linspace(-half_width + inset, half_width - inset, points[0])
+    y = np.linspace(inset, length - inset, points[1])
+    X, Y = np.meshgrid(x, y)
+    values = sample(mesh, velocity, np.column_stack([X.ravel(), Y.ravel()]))
+    return x, y, values[:, 0].reshape(X.shape), values[:, 1].reshape(X.shape)
+
+
+def jet_strength(grid: dict) -> tuple[float, float]:
+    """(max over the grid's heights y of v_y(0, y) / <v_y>(y), the height of that maximum),
+    the mean by Simpson's rule across the pore: 1.5 for Poiseuille flow, larger for a
+    jet (the grid's middle column is x = 0: an odd nx)."""
+    x, v_y = grid["x"], grid["v_y"]
+    mean = simpson(v_y, x=x, axis=1) / (x[-1] - x[0])
+    rows = np.flatnonzero(np.abs(mean) > 1e-12 * np.abs(mean).max())  # not the closed end
+    ratio = v_y[rows, len(x) // 2] / mean[rows]
+    return float(ratio.max()), float(grid["y"][rows[np.argmax(ratio)]])
+
+
+def solve_pore_fem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
+                   comm: MPI.Comm = MPI.COMM_WORLD, mesh=None, start: tuple | None = None) -> dict:
+    """Steady pore by the FEM, measured in the window, next to the reduced model.
+
+    Returns ``k_multiplier``, ``k_stress`` (FEM), ``k0``, ``reduced_k_multiplier``
+    (= ``reduced.permeability``), ``reduced_k_stress``, ``profile_x``,
+    ``profile`` (v_y/<v_y> at mid-window), ``reduced_profile_x`` (= the collocation
+    nodes x >= 0) and ``reduced_profile`` (v_y/<v_y> there), ``grid`` (the velocity
+    on a grid, :func:`velocity_grid`), ``jet_strength`` and ``jet_height``
+    (:func:`jet_strength`), ``dofs``,
+    ``newton_iterations``, and the FEM Functions ``velocity``, ``pressure``, ``stress``
+    (for the caller's outputs)."""
+    problem, reduced = pore_problem(params, reduced, comm, mesh, start)
+    result = solve_fem(problem)
+    mesh = problem.mesh
+    y1, y2 = params.measuring_window
+    permeabilities = measure_permeability(mesh, result.velocity, result.pressure,
+                                          result.stresses[0], (y1, y2))
+    profile_x, profile = velocity_profile(mesh, result.velocity, params.half_width,
+                                          (y1 + y2) / 2, params.profile_points)
+    grid = dict(zip(("x", "y", "v_x", "v_y"),
+                    velocity_grid(mesh, result.velocity, params.half_width, params.length,
+                                  params.grid_points)))
+    jet, jet_height = jet_strength(grid)
+    return {
+        **permeabilities,
+        "k0": darcy_permeability(params.half_width, params.viscosity, params.slip),
+        "reduced_k_multiplier": reduced.permeability,
+        "reduced_k_stress": reduced_stress_permeability(reduced),
+        "profile_x": profile_x, "profile": profile,
+        "reduced_profile_x": reduced.x, "reduced_profile": reduced.velocity_profile,
+        "grid": grid, "jet_strength": jet, "jet_height": jet_height,
+        "dofs": result.dofs,
+        "newton_iterations": int(result.diagnostics["newton_iterations"].sum()),
+        "velocity": result.velocity, "pressure": result.pressure, "stress": result.stresses[0],
+    }
+
+
+def continue_pore_fem(params: PoreFEMParameters, branch: list[PoreSolution],
+                      comm: MPI.Comm = MPI.COMM_WORLD,
+                      bisections: int = 3) -> tuple[list[dict], str | None]:
+    """The FEM's own continuation in g tau on one mesh: the pore at each converged
+    reduced solution of ``branch`` (increasing g tau at the growth rate of ``params``;
+    :func:`viscogrow.reduced.pore.continue_in_gtau`), Newton started from the FEM state
+    at the previous g tau and, if that fails, from the reduced fields. A step where both
+    fail is halved (a reduced solution at the midpoint, started from the previous one),
+    up to ``bisections`` times in a row (:func:`viscogrow.continuation.continue_branch`).
+
+    The reduced fields are the developed state, not the flow near a closed end or a
+    free outlet: a poor start for the dead-end cavity (which from the reduced start
+    converges only up to g tau = 0.15 at h = L/4), where the previous FEM state is
+    within one step of the discrete solution. (Early on, from the viscous state at
+    g tau = 0, a large step is better started from the reduced fields.) The inflow
+    stays the reduced one.
+
+    Returns the results (:func:`solve_pore_fem`, each with its ``weissenberg`` g tau
+    and its ``reduced`` solution), the inserted midpoints included, up to the first
+    g tau where the halvings are used up, and that failure's message (None if the
+    whole branch converged)."""
+    mesh = pore_mesh(params, comm)
+    reduced_at = {solution.parameters.relaxation_time: solution for solution in branch}
+
+    def solve(tau, previous):
+        step = replace(params, relaxation_time=tau)
+        if previous is None:
+            start = None
+            reduced = reduced_at.get(tau) or solve_pore(step.reduced)
+        else:
+            last = previous.solution
+            start = (last["velocity"], continuation_start(
+                last["stress"], previous.parameter, tau, params.stress_formulation))
+            reduced = reduced_at.get(tau) or solve_pore(
+                replace(last["reduced"].parameters, relaxation_time=tau), last["reduced"])
+        if not reduced.converged:
+            raise StepFailed(f"g tau = {reduced.parameters.gtau:g}: {reduced.message}")
+        reduced_at[tau] = reduced  # a midpoint's, for the fallback start
+        try:
+            result = solve_pore_fem(step, reduced, comm, mesh, start)
+        except FEMDivergence as error:
+            raise StepFailed(f"g tau = {reduced.parameters.gtau:g}: {error}") from None
+        return {**result, "weissenberg": reduced.parameters.gtau, "reduced": reduced}
+
+    continued = continue_branch(solve, list(reduced_at), fallback=True, max_halvings=bisections)
+    return continued.solutions, None if continued.complete else str(continued.failure)
 
 
 def run_pore_fem(config, context: RunContext) -> RunResult:
     """The 2-D pore by the FEM, fed by the reduced model's developed state and started
     from it or from the FEM's own continuation in g tau (``porous.start``)."""
-    from mpi4py import MPI
-
-    from ...fem import FEMDivergence
-    from ...fem.fields import FieldWriter
-    from ...fem.pore import PoreFEMParameters, continue_pore_fem, solve_pore_fem
 
     section, mesh = config.porous, config.porous.mesh
     mode = config.material.to_material().modes[0]

@@ -137,7 +137,7 @@ def _check_grains(config) -> tuple[str, str] | None:
         for j, (x2, y2, r2) in enumerate(grains.positions[:k]):
             if math.hypot(x - x2, y - y2) <= r + r2:
                 return f"{key}.positions.{k}", f"grain {k} overlaps grain {j}"
-    from .grain_cell import grain_cell_parameters
+    from .cell import grain_cell_parameters  # after the schema: it reads a config
 
     try:
         grain_cell_parameters(config)
