@@ -53,3 +53,15 @@ def test_readme_run_command_runs_the_default_study(tmp_path):
     assert error.max() < 1e-7  # ODE (rtol 1e-10) against the closed form, every run
     assert (folder / "sigma_xx.png").stat().st_size > 10_000
     assert (folder / "transition.png").stat().st_size > 10_000
+
+
+def test_layout_map_matches_the_module_tree():
+    """Every module under src/viscogrow has one line in the README's Layout map, and
+    every line of the map names a module that exists."""
+    text = (REPO / "README.md").read_text()
+    block = re.search(r"## Layout.*?```\n(.*?)```", text, re.S).group(1)
+    mapped = set(re.findall(r"^\s+([\w/]+\.py)\s", block, re.M))
+    package = REPO / "src" / "viscogrow"
+    modules = {str(path.relative_to(package)) for path in package.rglob("*.py")
+               if path.name != "__main__.py" and (path.parent != package or path.name != "__init__.py")}
+    assert sorted(modules - mapped) == [] and sorted(mapped - modules) == []
