@@ -29,7 +29,23 @@ from viscogrow.expressions import Expression
 from viscogrow.fem.boundary import BoundaryCondition
 from viscogrow.material import Material
 
-STRESS_FORMULATIONS = ("stress", "log_conformation")
+# the discretisation's choices, for FEMProblem and for the YAML (scenes/fem_study.py)
+CHOICES = {"scheme": ("euler", "bdf2"), "linear_solver": ("mumps", "fieldsplit"),
+           "stress_family": ("DG", "CG"), "stress_formulation": ("stress", "log_conformation")}
+STABILISATIONS = {"DG": ("upwind", "none"), "CG": ("supg", "none")}
+
+
+def choice_error(values: dict) -> str | None:
+    """The first value of ``values`` (keys as FEMProblem's fields) outside CHOICES or
+    the stabilisations of its stress family, as "key: expected one of ..."."""
+    for key, allowed in CHOICES.items():
+        if key in values and values[key] not in allowed:
+            return f"{key}: expected one of {', '.join(allowed)}, got {values[key]!r}"
+    allowed = STABILISATIONS.get(values.get("stress_family"), ())
+    if "stabilisation" in values and values["stabilisation"] not in allowed:
+        return (f"stabilisation: expected one of {', '.join(allowed)} for "
+                f"{values['stress_family']} stresses, got {values['stabilisation']!r}")
+    return None
 
 
 @dataclass
@@ -77,24 +93,12 @@ class FEMProblem:
     xdmf_every: int = 0                      # ... or every n steps (0: first and last only)
 
     def __post_init__(self):
-        if self.scheme not in ("euler", "bdf2"):
-            raise ValueError(f"unknown time scheme {self.scheme!r} (euler | bdf2)")
-        if self.linear_solver not in ("mumps", "fieldsplit"):
-            raise ValueError(f"unknown linear solver {self.linear_solver!r} "
-                             "(mumps | fieldsplit)")
-        allowed = {"DG": ("upwind", "none"), "CG": ("supg", "none")}
-        if self.stress_family not in allowed:
-            raise ValueError(f"unknown stress family {self.stress_family!r} (DG | CG)")
-        if self.stabilisation not in allowed[self.stress_family]:
-            raise ValueError(f"stabilisation {self.stabilisation!r} does not apply to "
-                             f"{self.stress_family} stresses "
-                             f"(use {' | '.join(allowed[self.stress_family])})")
+        error = choice_error(vars(self))
+        if error:
+            raise ValueError(error)
         if self.stress_family == "CG" and self.material.solvent_viscosity <= 0:
             raise ValueError("continuous (CG) stresses need a solvent viscosity: without it the "
                              "three-field (S, v, p) problem is not inf-sup stable (use DG)")
-        if self.stress_formulation not in STRESS_FORMULATIONS:
-            raise ValueError(f"unknown stress formulation {self.stress_formulation!r} "
-                             f"({' | '.join(STRESS_FORMULATIONS)})")
         if self.stress_formulation == "log_conformation" and self.stress_family != "DG":
             raise ValueError("log_conformation needs DG stresses (nodal values)")
         unknown = set(self.boundary_conditions) - set(self.boundary_names)

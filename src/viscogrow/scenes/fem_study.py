@@ -31,6 +31,7 @@ from pydantic import Field, model_validator
 from ..schema import NonNegativeNumber, PositiveNumber, Section
 from ..expressions import Expression, ExpressionError
 from ..fem.boundary import BOUNDARY_CONDITIONS
+from ..fem.problem import choice_error
 from ..runs import RunContext, RunResult
 
 
@@ -144,17 +145,9 @@ class DiscretisationSection(Section):
 
     @model_validator(mode="after")
     def _check(self) -> "DiscretisationSection":
-        choices = {"scheme": ("euler", "bdf2"), "stress_family": ("DG", "CG"),
-                   "linear_solver": ("mumps", "fieldsplit"),
-                   "stress_formulation": ("stress", "log_conformation")}
-        for key, allowed in choices.items():
-            if getattr(self, key) not in allowed:
-                raise ValueError(f"{key}: expected one of {', '.join(allowed)}, "
-                                 f"got {getattr(self, key)!r}")
-        stabilisations = {"DG": ("upwind", "none"), "CG": ("supg", "none")}[self.stress_family]
-        if self.stabilisation not in stabilisations:
-            raise ValueError(f"stabilisation: expected one of {', '.join(stabilisations)} for "
-                             f"{self.stress_family} stresses, got {self.stabilisation!r}")
+        error = choice_error(self.model_dump())
+        if error:
+            raise ValueError(error)
         if self.velocity_degree < 2:
             raise ValueError("velocity_degree: expected >= 2 (Taylor-Hood)")
         if self.stress_degree < (0 if self.stress_family == "DG" else 1):

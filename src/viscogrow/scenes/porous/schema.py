@@ -6,6 +6,7 @@ from typing import Annotated, Literal, Optional
 
 from pydantic import Field, model_validator
 
+from ...fem.problem import CHOICES
 from ...schema import NonNegativeNumber, Number, PositiveNumber, Section as _Base
 
 
@@ -14,7 +15,7 @@ Geometry = Literal["pore", "grains"]
 Drive = Literal["through_flow", "dead_end"]
 Outlet = Literal["developed", "traction_free"]
 Start = Literal["reduced", "continuation"]
-StressFormulation = Literal["stress", "log_conformation"]
+StressFormulation = Literal[CHOICES["stress_formulation"]]
 
 
 def _moved(keys: dict[str, str]):
