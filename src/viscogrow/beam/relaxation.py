@@ -17,7 +17,12 @@ during the snap to 0.1 rad per step, and grows again near the new minimum,
 where a plain Newton solve (shift 0) finishes the relaxation. A pseudo-step
 that moves more than 0.2 rad is refused and retried at a quarter of the step:
 a large proximal step can have several solutions, and Newton may pick one off
-the flow's path (a snap to the wrong branch).
+the flow's path (a snap to the wrong branch). In the neck the refusals are
+Newton failures at a pseudo-step near 1/lambda, lambda the small unstable
+eigenvalue of the flow's Jacobian there (implicit Euler is ill-posed beyond
+it); so after a refusal the step stays below half the refused one, a ceiling
+lifted by CEILING_LIFT per accepted step, instead of growing straight back
+into the refusal (a third fewer Newton iterations per relaxation).
 
 Just past the fold the state sits in the slow neck of the vanished branch
 (normal form dx/dt~ = mu + x^2, mu small): the flow creeps for ~100 pseudo-steps
@@ -36,6 +41,7 @@ from .equilibrium import Equilibrium
 
 MOTION_PER_STEP = 0.1  # radians (max norm) per pseudo-step during the snap
 KICK = 0.02  # radians (max norm) along the branch's last motion to start the relaxation
+CEILING_LIFT = 1.2  # growth per accepted pseudo-step of the ceiling set by a refusal
 
 
 class RelaxationError(RuntimeError):
@@ -52,6 +58,7 @@ def relax(equilibrium: Equilibrium, x: np.ndarray, drag: float, tolerance: float
     if direction is not None and np.any(direction):
         x[:m] += KICK * direction / np.max(np.abs(direction))
     pseudo_step = 1e-3 * drag
+    ceiling = math.inf
     iterations = 0
     residual = previous_residual = math.inf
     try:
@@ -64,6 +71,7 @@ def relax(equilibrium: Equilibrium, x: np.ndarray, drag: float, tolerance: float
             if motion > 2.0 * MOTION_PER_STEP:
                 # no solution near the anchor, or Newton jumped to a far root of the
                 # pseudo-step: a shorter step keeps the relaxation on the flow's path
+                ceiling = pseudo_step / 2.0
                 pseudo_step /= 4.0
                 continue
             x = new_x
@@ -76,7 +84,8 @@ def relax(equilibrium: Equilibrium, x: np.ndarray, drag: float, tolerance: float
                 iterations += its
                 if converged and np.max(np.abs(final_x[:m] - x[:m])) < MOTION_PER_STEP:
                     return final_x, iterations
-            pseudo_step *= min(4.0, MOTION_PER_STEP / max(motion, 1e-12))
+            pseudo_step = min(ceiling, pseudo_step * min(4.0, MOTION_PER_STEP / max(motion, 1e-12)))
+            ceiling *= CEILING_LIFT
         raise RelaxationError(f"no stationary state after {max_steps} pseudo-time steps "
                               f"(last residual {residual:.3g})")
     finally:

@@ -9,10 +9,12 @@ on g tau alone. Each time step
    (``equilibrium``); a solve that fails, or that lands more
    than ``jump_threshold`` away from the predictor, is not the continuation of
    the branch,
-3. on such a failure halves the step (accepting every sub-step that succeeds),
-   which walks up to the fold of the branch (eq. ``resonance``) until the step
-   is below ``snap_time_tolerance``; there the state is relaxed in fictitious
-   time (``relaxation``) to the far branch: a snap,
+3. on such a failure bisects between the last accepted time and the earliest
+   failed one (accepting every sub-step that succeeds, never stepping past a
+   failure again), which walks up to the fold of the branch (eq. ``resonance``)
+   in one attempt per halving until the step is below ``snap_time_tolerance``;
+   there the state is relaxed in fictitious time (``relaxation``) to the far
+   branch: a snap,
 4. updates the history integrals of the energy (``energy``).
 
 At a fold the branch ends like theta* + C sqrt(t* - t), so f of eq. q-evol has
@@ -285,15 +287,21 @@ class _Run:
     def run(self, progress: Callable[[float], None] | None) -> BeamResult:
         p = self.params
         end, dt, start = self.end_time, self.dt, self.t
-        times = time_grid(start, end, dt)
+        times = None if p.adaptive else time_grid(start, end, dt)
         grid_index = 1
         trial = min(dt, start)
         fold = None  # located fold time while re-approaching it
+        # earliest time the branch failed at: bisect towards it; within the snap
+        # tolerance of it, try it again (a fold if it fails, a false alarm if not)
+        failed = math.inf
         while self.t < end:
-            step_cap = trial
+            if failed <= self.t:
+                failed = math.inf
+            gap = failed - self.t
+            step_cap = min(trial, 0.5 * gap if gap > self.snap_tolerance else gap)
             if fold is not None:
                 distance = max(abs(fold - self.t), 1e-6 * FOLD_APPROACH)
-                step_cap = min(trial, dt * math.sqrt(min(1.0, distance / FOLD_APPROACH)))
+                step_cap = min(step_cap, dt * math.sqrt(min(1.0, distance / FOLD_APPROACH)))
             if p.adaptive:
                 t_new = min(self.t + step_cap, end)
             else:
@@ -315,17 +323,17 @@ class _Run:
                 trial = min(2.0 * step, dt)
             elif step > self.snap_tolerance:
                 self.rejected += 1
-                trial = step / 2.0
+                failed = t_new
                 continue
             elif self.regrade_folds and fold is None:
-                fold = t_new
+                fold, failed = t_new, math.inf
                 grid_index = self._roll_back()
                 trial = dt
                 continue
             else:
                 self._snap(t_new)
                 self.checkpoints.clear()
-                fold = None
+                fold, failed = None, math.inf
                 trial = dt
             if not p.adaptive and self.t == target:
                 grid_index += 1
