@@ -202,6 +202,8 @@ def _figures_full(study, runs, folder) -> None:
         final_energy.plot(gtau, e_final, "o-")
     count.set(xlabel="gτ", ylabel="N_snaps(T)", xscale="log", title="(d) snaps with |Δθ| > π/2")
     final_energy.set(xlabel="gτ", ylabel="E(T)", xscale="log", yscale="log", title="(f) energy at T")
+    for log_axes in (count, final_energy):
+        log_axes.minorticks_off()  # a tick per decade; the minor ones cost a third of the drawing
     save_figure(fig, folder / "beam_fig1.png")
 
 
