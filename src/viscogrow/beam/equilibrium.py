@@ -81,11 +81,19 @@ class Equilibrium:
                               shape=(m + r, m + r)).tocsr()
         self._indptr = order.indptr.astype(PETSc.IntType)
         self._indices = order.indices.astype(PETSc.IntType)
-        self._to_csr = order.data.astype(int)  # triplet index of each CSR entry
-        self._lap_values = lap.data
-        self._lap_diagonal = np.flatnonzero(lap.row == lap.col)
-        self._diagonal_rows = lap.row[self._lap_diagonal]
-        self._triplets = np.empty(len(rows))
+        # the slot in the CSR values of each triplet above, grouped by block
+        slot = np.empty(len(rows), dtype=int)
+        slot[order.data.astype(int)] = np.arange(len(rows))
+        n = len(lap.data)
+        self._laplacian_values = np.zeros(len(rows))  # L in CSR order, 0 on the borders
+        self._laplacian_values[slot[:n]] = lap.data
+        diagonal = lap.row == lap.col
+        assert np.array_equal(lap.row[diagonal], np.arange(m))
+        self._diagonal_slots = slot[:n][diagonal]
+        self._column_slots = slot[n:n + r * m].reshape(r, m)
+        self._row_slots = slot[n + r * m:n + 2 * r * m].reshape(r, m)
+        self._corner_slots = slot[-r:]
+        self._values = np.empty(len(rows))
 
         self.matrix = PETSc.Mat().createAIJ(size=(m + r, m + r), comm=PETSc.COMM_SELF,
                                             csr=(self._indptr, self._indices,
@@ -132,21 +140,23 @@ class Equilibrium:
         return out
 
     def _jacobian_csr_values(self, x: np.ndarray) -> np.ndarray:
-        m, n = self.grid.size, len(self._lap_values)
+        """The Jacobian (module docstring) written block by block into its CSR values."""
+        m = self.grid.size
         theta, reactions = x[:m], x[m:]
         sin, cos = np.sin(theta), np.cos(theta)
-        v = self._triplets
-        v[:n] = self.bending * self._lap_values
-        diagonal = reactions[0] * cos + (reactions[1] * sin if self.reactions > 1 else 0.0)
-        v[self._lap_diagonal] -= self.load_factor * diagonal[self._diagonal_rows] + self.shift
-        v[n:n + m] = -self.load_factor * sin
-        rows = n + self.reactions * m
-        v[rows:rows + m] = -self.stretch * self.grid.weights * sin
+        v = np.multiply(self._laplacian_values, self.bending, out=self._values)
+        diagonal = reactions[0] * cos
         if self.reactions > 1:
-            v[n + m:n + 2 * m] = self.load_factor * cos
-            v[rows + m:rows + 2 * m] = self.stretch * self.grid.weights * cos
-        v[-self.reactions:] = self.compliance
-        return v[self._to_csr]
+            diagonal += reactions[1] * sin
+        v[self._diagonal_slots] -= self.load_factor * diagonal + self.shift
+        weighted = self.stretch * self.grid.weights
+        v[self._column_slots[0]] = -self.load_factor * sin
+        v[self._row_slots[0]] = -weighted * sin
+        if self.reactions > 1:
+            v[self._column_slots[1]] = self.load_factor * cos
+            v[self._row_slots[1]] = weighted * cos
+        v[self._corner_slots] = self.compliance
+        return v
 
     def _petsc_residual(self, snes, x, r):
         r.array = self.residual(x.array_r)
