@@ -11,11 +11,11 @@ gradient flow: it ends in the next local minimum, the state after the snap.
 
 Pseudo-transient continuation: implicit Euler in t~, each pseudo-step one SNES
 solve of the same bordered system with the diagonal shift zeta/dt~. The pseudo
-step is controlled by the motion, dt~ <- dt~ min(4, 0.1 / |dtheta|_inf): it
+step is controlled by the motion, dt~ <- dt~ min(4, 0.2 / |dtheta|_inf): it
 grows geometrically out of the slow neck just past the fold, limits the motion
-during the snap to 0.1 rad per step, and grows again near the new minimum,
+during the snap to 0.2 rad per step, and grows again near the new minimum,
 where a plain Newton solve (shift 0) finishes the relaxation. A pseudo-step
-that moves more than 0.2 rad is refused and retried at a quarter of the step:
+that moves more than 0.4 rad is refused and retried at a quarter of the step:
 a large proximal step can have several solutions, and Newton may pick one off
 the flow's path (a snap to the wrong branch). In the neck the refusals are
 Newton failures at a pseudo-step near 1/lambda, lambda the small unstable
@@ -28,8 +28,10 @@ Just past the fold the state sits in the slow neck of the vanished branch
 (normal form dx/dt~ = mu + x^2, mu small): the flow creeps for ~100 pseudo-steps
 before it accelerates. It leaves in the direction the branch was moving as it
 reached the fold (dtheta/dt ~ v / sqrt(t* - t), v the critical mode), so the
-relaxation starts KICK = 0.02 rad along the branch's last motion, well inside
-the basin of the snap (which moves theta by O(1)).
+relaxation starts KICK = 0.05 rad along the branch's last motion, well inside
+the basin of the snap (which moves theta by O(1)). The Fig. 1 sweep reaches
+the same states after every snap with (MOTION_PER_STEP, KICK) = (0.1, 0.02)
+and (0.2, 0.05) (to 1e-9 rad); the latter takes 30 % fewer iterations.
 """
 from __future__ import annotations
 
@@ -39,8 +41,8 @@ import numpy as np
 
 from .equilibrium import Equilibrium
 
-MOTION_PER_STEP = 0.1  # radians (max norm) per pseudo-step during the snap
-KICK = 0.02  # radians (max norm) along the branch's last motion to start the relaxation
+MOTION_PER_STEP = 0.2  # radians (max norm) per pseudo-step during the snap
+KICK = 0.05  # radians (max norm) along the branch's last motion to start the relaxation
 CEILING_LIFT = 1.2  # growth per accepted pseudo-step of the ceiling set by a refusal
 
 
