@@ -167,6 +167,51 @@ def test_adaptive_step_reproduces_the_snaps_with_fewer_steps(fig1_gtau_one_trape
     assert adaptive.steps < fig1_gtau_one_trapezoid.steps / 4
 
 
+def test_adaptive_error_shrinks_with_the_tolerance(fig1_gtau_one_trapezoid):
+    """The adaptive trapezoidal step's tip angle at T = 5/g, g tau = 1, against the
+    fixed-step trapezoid at dt = 1e-3 (time error ~1e-6): the error is proportional
+    to the tolerance (measured 5.6e-4 at 1e-4, 6.1e-5 at 1e-5: ratio 9.3), with the
+    same snaps at both."""
+    reference = fig1_gtau_one_trapezoid
+    errors = []
+    for tolerance in (1e-4, 1e-5):
+        adaptive = run(1.0, 5.0, scheme="trapezoid", adaptive=True, tolerance=tolerance)
+        assert adaptive.n_snaps == reference.n_snaps
+        errors.append(abs(adaptive.tip_angle[-1] - reference.tip_angle[-1]))
+    assert errors[0] < 1e-3
+    assert 5.0 < errors[0] / errors[1] < 20.0
+
+
+# the bundled beam study's sweep and its converged references (N = 80): tip angles at
+# T = 5/g from fixed trapezoidal steps dt = 1e-3 (time error ~5e-6: they move by at most 5.2e-6 at dt = 5e-4),
+# snap counts converged at N = 40..320 and dt = 2e-3..5e-4 (benchmarks/bench_beam.py)
+FIG1_GTAU = [0.1, 0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 5, 7, 10, 15, 20, 50, 100]
+FIG1_TIP_ANGLE = [6.468869, 8.524056, 9.279562, 12.289545, 15.222233, 18.446098, 18.678092,
+                  18.617468, 15.402964, 12.215761, 8.953255, 6.015254, 5.686767, 2.674704,
+                  2.383407, 2.323523]
+FIG1_SNAPS = [0, 0, 1, 3, 4, 5, 5, 5, 4, 3, 2, 1, 1, 0, 0, 0]
+
+
+def test_bundled_beam_study_is_converged():
+    """The bundled ``beam`` study (adaptive trapezoid, tolerance 1e-4) over its 16
+    values of g tau: the converged snap counts, and tip angles within 2e-3 rad of
+    the fixed-step reference (measured at most 1.03e-3, at g tau = 0.3; the time
+    error is proportional to the tolerance, test above). 2e-3 is a tenth of the
+    0.02 rad within which the authors' script must agree (bench_beam_authors.py)."""
+    from pathlib import Path
+
+    from viscogrow.config import load_study
+    from viscogrow.scenes.beam import _parameters
+
+    configs = Path(__file__).resolve().parents[1] / "src" / "viscogrow" / "configs"
+    study = load_study(configs / "beam.yaml")
+    results = [solve_beam(_parameters(r.config)) for r in study.runs]
+    assert [r.parameters.g_tau for r in results] == FIG1_GTAU
+    assert [r.n_snaps for r in results] == FIG1_SNAPS
+    tips = np.array([r.tip_angle[-1] for r in results])
+    assert np.max(np.abs(tips - FIG1_TIP_ANGLE)) < 2e-3
+
+
 def test_fig1_curves():
     """Fig. 1b: smooth growth at g tau = 0.1 (no snap, past a full turn), and at
     g tau = 100 a tip angle that stays near the teardrop: the paper says about
