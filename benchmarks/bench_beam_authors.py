@@ -11,7 +11,8 @@ Both run end to end, back to back, each in a fresh process, serial, headless
 under a harness that only wraps ``scipy.optimize.root`` to read its states, and
 ``viscogrow run beam`` with figures. Printed: both wall times and their ratio,
 then per g tau the tip angles at T = 5/g and their difference, the snap counts
-(|jump of the tip angle| > pi/2) of both, and every jump larger than 0.5 rad.
+(|jump of the tip angle| > pi/2) of both, every jump larger than 0.5 rad (with
+its time where the counts differ), and the energies at T with their ratio.
 
 What the harness reads. The script calls ``root`` once per time step, from the
 state accepted at the previous step, so the first argument of consecutive calls
@@ -59,6 +60,7 @@ start = [i for i, t in enumerate(times) if t == times[0]] + [len(times)]
 for k, (a, b) in enumerate(zip(start[:-1], start[1:])):
     out["runs"].append({"t": times[a:b], "tip": tips[a:b]})
 out["final_tip"] = [float(data[t]["final_phiL"]) for t in names["tau_values_dense"]]
+out["final_energy"] = [float(data[t]["H"][-1]) for t in names["tau_values_dense"]]
 out["counted"] = [[list(map(float, j)) for j in data[t]["jumps"]] for t in names["tau_values_dense"]]
 json.dump(out, open(sys.argv[2], "w"))
 """
@@ -95,6 +97,7 @@ def run_ours(scratch: Path) -> tuple[float, list[dict]]:
             runs.append({"gtau": float(group["summary/weissenberg"][()]),
                          "tip": float(group["summary/tip_angle_final"][()]),
                          "n_snaps": int(group["summary/n_snaps"][()]),
+                         "energy": float(group["summary/energy_final"][()]),
                          "snap_t": group["snaps/snap_times"][()],
                          "snap_jumps": group["snaps/snap_jumps"][()]})
     return wall, runs
@@ -147,6 +150,17 @@ def main() -> int:
               f"{mine['n_snaps']:5d}{mark}  {script_jumps or '-'} | {our_jumps or '-'}")
     print(f"largest |tip angle difference| {worst:.4f} rad; snap counts "
           f"{'all equal' if same else 'differ at the rows marked *'} (pi/2 = {math.pi / 2:.4f})")
+    for tau, counted, run, mine in zip(authors["tau"], authors["counted"], authors["runs"], ours):
+        if len(counted) != mine["n_snaps"]:
+            print(f"  g tau = {tau:g}: script's per-step jumps (t: jump) "
+                  + ", ".join(f"{t:.3f}: {j:+.3f}" for t, j in per_step_jumps(run))
+                  + "; ours at the located folds "
+                  + ", ".join(f"{t:.4f}: {j:+.3f}" for t, j in zip(mine["snap_t"], mine["snap_jumps"])))
+
+    print(f"\n{'g tau':>6} {'E(T) script':>12} {'ours':>9} {'ours/script':>11}   "
+          f"(energy in units I/L0: the script's L0 is its whole beam, 2; here 1)")
+    for tau, energy, mine in zip(authors["tau"], authors["final_energy"], ours):
+        print(f"{tau:6g} {energy:12.4g} {mine['energy']:9.4g} {mine['energy'] / energy:11.3f}")
     return 0
 
 
