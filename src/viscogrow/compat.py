@@ -27,22 +27,24 @@ from typing import Sequence
 
 
 def library_versions() -> dict[str, str]:
-    """Versions of the numerical stack, ``"not installed"`` for missing ones."""
+    """Versions of the numerical stack, ``"not installed"`` for missing ones. The
+    installed distribution's metadata answers where it exists (importing DOLFINx and
+    Gmsh only to read their versions costs a mesh-free run about a second); the
+    module's ``__version__`` where it does not (Debian's gmsh, h5py)."""
+    from importlib import metadata
+
     versions = {}
-    for name, module, attribute in (
-            ("dolfinx", "dolfinx", "__version__"),
-            ("ufl", "ufl", "__version__"),
-            ("basix", "basix", "__version__"),
-            ("ffcx", "ffcx", "__version__"),
-            ("petsc4py", "petsc4py", "__version__"),
-            ("mpi4py", "mpi4py", "__version__"),
-            ("gmsh", "gmsh", "__version__"),
-            ("h5py", "h5py", "__version__"),
-            ("numpy", "numpy", "__version__")):
+    for name, distribution in (("dolfinx", "fenics-dolfinx"), ("ufl", "fenics-ufl"),
+                               ("basix", "fenics-basix"), ("ffcx", "fenics-ffcx"),
+                               ("petsc4py", "petsc4py"), ("mpi4py", "mpi4py"),
+                               ("gmsh", "gmsh"), ("h5py", "h5py"), ("numpy", "numpy")):
         try:
-            versions[name] = str(getattr(importlib.import_module(module), attribute))
-        except Exception:  # ImportError, or a broken binary module
-            versions[name] = "not installed"
+            versions[name] = metadata.version(distribution)
+        except metadata.PackageNotFoundError:
+            try:
+                versions[name] = str(importlib.import_module(name).__version__)
+            except Exception:  # ImportError, or a broken binary module
+                versions[name] = "not installed"
     try:
         from petsc4py import PETSc
 
