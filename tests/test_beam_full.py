@@ -200,7 +200,7 @@ def test_bundled_beam_study_is_converged():
     0.02 rad within which the authors' script must agree (bench_beam_authors.py)."""
     from pathlib import Path
 
-    from viscogrow.config import load_study
+    from viscogrow.study import load_study
     from viscogrow.scenes.beam import _parameters
 
     configs = Path(__file__).resolve().parents[1] / "src" / "viscogrow" / "configs"
