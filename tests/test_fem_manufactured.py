@@ -15,7 +15,8 @@ without removing its mean).
   are reproduced to solver precision, DG stresses with upwind fluxes and CG stresses
   with SUPG, for three modes (a viscous one added);
 - smooth fields (S linear in t, so the error is the spatial one): rates on four
-  meshes, DG stresses, DG log-conformation (a non-uniform stress) and CG with SUPG;
+  meshes, DG stresses, DG log-conformation (a non-uniform stress) and CG with SUPG,
+  and SUPG's gain over plain Galerkin;
 - polynomial fields with S ~ sin 2t: the temporal orders of Euler and BDF2.
 
 Meshes are Gmsh's unstructured triangulations of [-1, 1] x [0, 1]; rates use the
@@ -119,6 +120,21 @@ def test_spatial_rates(configuration):
     assert np.all(rates[1:, 0] >= 2.5), rates
     assert np.all(rates[1:, 1:] >= 1.85), rates
     assert np.all(errors[-1] <= 1.5 * np.array(MEASURED_FINEST[configuration])), errors[-1]
+
+
+def test_supg_reduces_the_stress_error():
+    """SUPG is consistent (the exact-fields test) and of the same order as plain Galerkin
+    on a smooth solution, so the rates alone do not see it; its effect is the error
+    constant. CG stresses on the finest mesh of the rates (h = 0.125): ||S_h - S|| / ||S||
+    is 4.12e-3 with SUPG and 4.97e-3 without (ratio 0.83; 0.85, 0.92, 0.96 on the coarser
+    meshes: the gain grows with refinement). Asserted: ratio < 0.9."""
+    solution = ManufacturedSolution(smooth_fields(), MATERIAL, DRAG, SLIP)
+    domain = mesh(0.125)
+    stress_error = {stabilisation: final_errors(solution, domain, end_time=STEPS * DT, dt=DT,
+                                                stress_family="CG",
+                                                stabilisation=stabilisation)["stress_l2"]
+                    for stabilisation in ("supg", "none")}
+    assert stress_error["supg"] < 0.9 * stress_error["none"], stress_error
 
 
 @pytest.mark.parametrize("scheme, order", [("euler", 1), ("bdf2", 2)])
