@@ -36,7 +36,7 @@ The loop (:meth:`TimeStepper.run`) has three seams::
 A rejected or failed attempt restores the unknowns and the mesh coordinates, and
 ``before_step`` is called again with the new dt.
 
-If no boundary prescribes the normal traction (no ``traction_free``
+If no boundary prescribes the normal traction (no :class:`~viscogrow.fem.boundary.Traction`
 boundary), p is fixed only up to a constant: one pressure dof is pinned
 (``boundary.py``) and after each solve p is shifted to zero mean.
 """
