@@ -30,7 +30,22 @@ units), which the coefficients (a, b, c) of :mod:`viscogrow.material` turn into
     a dM_yy/dt = -b M_yy          + 2 c k^2 C_yy (dY_k/dt + g Y_k),
     2 chi dY_k/dt = (4 a^3 / 3) k^2 sum_modes (M_xx - M_yy) + k^2 F Y_k.
 
-A viscous mode (a = 0, C = 1) is algebraic, M_xx = -M_yy = -2 eta k^2 (dY_k/dt
+``system="derived"`` integrates the same family with the coefficients the
+model itself gives in the slender-layer limit (derived with sympy in
+:mod:`~viscogrow.reduced.wrinkle_derivation`): moment source s = 1 where the
+printed system has 2, and the load k^2 F (1 + (k a)^2 / 3) Y_k where it has
+k^2 F Y_k. In general, with (s, lambda) = :data:`SYSTEMS` [system],
+
+    a dM_xx/dt = -(b + 2 a g) M_xx - s c k^2 C_xx (dY_k/dt + g Y_k),
+    a dM_yy/dt = -b M_yy          + s c k^2 C_yy (dY_k/dt + g Y_k),
+    2 chi dY_k/dt = (4 a^3 / 3) k^2 sum_modes (M_xx - M_yy) + k^2 F (1 + lambda (k a)^2) Y_k,
+
+printed (2, 0), derived (1, 1/3): the derived bending stiffness is the
+plane-strain 4 mu (2a)^3/12 (elastic) and Biot's 4 eta (2a)^3/12 on the rate
+(viscous); lambda is the moment of the transverse normal stress a curved,
+compressed layer carries. "printed" is bit-for-bit the code before the option.
+
+A viscous mode (a = 0, C = 1) is algebraic, M_xx = -M_yy = -s eta k^2 (dY_k/dt
 + g Y_k); substituting it into the Y_k equation leaves an explicit linear ODE
 for Y_k and the relaxing modes' moments, integrated with LSODA and the exact
 Jacobian. The system is linear in Y_k, so amplitudes are in units of Y_k(0).
@@ -53,7 +68,10 @@ memory grow). Their overall factor 2 is twice what the SI's own B_e and I give:
 for an elastic, non-growing layer the system has torque T = 4 I Y'', while
 int y (S_xx - S_yy) dy from the printed B_e is 2 I Y'' (the plane-strain
 bending stiffness 4 mu (2a)^3/12 = 2 I). The printed system is implemented
-as the paper's model (it is what fig:curves was computed from).
+as the paper's model (it is what fig:curves was computed from); the derived
+one confirms the printed factor (dY''/dt + g Y''), the memory coefficients and
+the decay rates, and tests/test_wrinkle_derivation.py checks its coefficients
+against the sympy derivation and its viscous layer against the closed form.
 """
 from __future__ import annotations
 
@@ -128,10 +146,28 @@ def memory_coefficients(t, growth_rate: float, relaxation_rate: float):
 MAX_GROWTH = 12.0  # largest g end_time: thickness e^{12} a0, stiffness ratio ~ e^{36}
 
 
+@dataclass(frozen=True)
+class WrinkleSystem:
+    """The two coefficients in which the printed and the derived systems differ:
+    the moment source s (a dM_xx/dt = ... - s c k^2 C_xx (dY_k/dt + g Y_k), likewise
+    M_yy) and the load's curvature correction lambda (k^2 F (1 + lambda (k a)^2) Y_k)."""
+
+    moment_source: float
+    load_curvature: float
+
+
+SYSTEMS = {"printed": WrinkleSystem(moment_source=2.0, load_curvature=0.0),
+           "derived": WrinkleSystem(moment_source=1.0, load_curvature=1.0 / 3.0)}
+
+
 def integrate_wrinkle(params: WrinkleParameters, material: Material, growth_rate: float,
                       end_time: float, n_output: int = 201, rtol: float = 1e-9,
-                      atol: float | None = None) -> dict[str, np.ndarray]:
+                      atol: float | None = None, system: str = "printed") -> dict[str, np.ndarray]:
     """Integrate the wrinkle system from Y_k(0) = initial_amplitude, M(0) = 0.
+
+    ``system``: "printed" (the SI's, the paper's fig:curves) or "derived" (the
+    model's slender-layer limit, :mod:`~viscogrow.reduced.wrinkle_derivation`);
+    the two differ only in the coefficients of :data:`SYSTEMS`.
 
     Returns t (n_output samples on [0, end_time]), amplitude = Y_k(t)/Y_k(0),
     m_xx, m_yy (the moment amplitudes summed over modes, in stress units: mu
@@ -146,6 +182,9 @@ def integrate_wrinkle(params: WrinkleParameters, material: Material, growth_rate
                          f"g end_time = {growth_rate * end_time!r}")
     if n_output < 2:
         raise ValueError(f"n_output: expected an integer >= 2, got {n_output!r}")
+    if system not in SYSTEMS:
+        raise ValueError(f"system: expected one of {sorted(SYSTEMS)}, got {system!r}")
+    source, curvature = SYSTEMS[system].moment_source, SYSTEMS[system].load_curvature
     g, k2, chi, a0 = growth_rate, params.k**2, params.drag, params.thickness
     modes = stress_modes(material)
     relaxing = [m for m in modes if not m.is_viscous]
@@ -159,8 +198,10 @@ def integrate_wrinkle(params: WrinkleParameters, material: Material, growth_rate
         thickness = a0 * math.exp(g * time)
         bending = (4.0 * thickness**3 / 3.0) * k2
         load = -2.0 * thickness * float(channel_sigma_xx(time, g, material))
-        denominator = 2.0 * chi + 4.0 * bending * viscosity * k2
-        return np.concatenate([[(k2 * load - 4.0 * bending * viscosity * k2 * g) / denominator],
+        load_factor = 1.0 + curvature * k2 * thickness**2  # exactly 1.0 for "printed"
+        stiffness = 2.0 * source * bending * viscosity * k2  # viscous: M_xx - M_yy = -2 s eta k^2 (...)
+        denominator = 2.0 * chi + stiffness
+        return np.concatenate([[(k2 * load * load_factor - stiffness * g) / denominator],
                                np.full(n, bending / denominator),
                                np.full(n, -bending / denominator)])
 
@@ -171,8 +212,8 @@ def integrate_wrinkle(params: WrinkleParameters, material: Material, growth_rate
         C_xx, C_yy = np.array([memory_coefficients(time, g, rate) for rate in b]).T.reshape(2, n)
         A = np.zeros((2 * n + 1, 2 * n + 1))
         A[0] = row
-        A[1:n + 1] = -2.0 * (c * k2 * C_xx)[:, None] * strain
-        A[n + 1:] = 2.0 * (c * k2 * C_yy)[:, None] * strain
+        A[1:n + 1] = -source * (c * k2 * C_xx)[:, None] * strain
+        A[n + 1:] = source * (c * k2 * C_yy)[:, None] * strain
         A[1:n + 1, 1:n + 1] -= np.diag(b + 2.0 * g)
         A[n + 1:, n + 1:] -= np.diag(b)
         return A
@@ -190,7 +231,7 @@ def integrate_wrinkle(params: WrinkleParameters, material: Material, growth_rate
     state = solution.y
     Y = state[0]
     strain_rate = np.array([amplitude_row(time) @ s for time, s in zip(t, state.T)]) + g * Y
-    viscous_moment = 2.0 * viscosity * k2 * strain_rate
+    viscous_moment = source * viscosity * k2 * strain_rate
     load = -2.0 * a0 * np.exp(g * t) * channel_sigma_xx(t, g, material)
     return {"t": t, "amplitude": Y / y0,
             "m_xx": state[1:n + 1].sum(axis=0) - viscous_moment,
