@@ -96,8 +96,6 @@ here and compares.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import sympy as sp
 
@@ -126,7 +124,7 @@ def fields():
     return {name: sp.Function(name)(x, t) for name in FIELDS}
 
 
-def constitutive_residual(S, v, p_unused=None):
+def constitutive_residual(S, v):
     """a (dS/dt + v.grad S - K S - S K^T) + b S - c (L + L^T - g I), L_ij = dv_i/dx_j."""
     g, _, _, _, a, b, c = model_symbols()
     coordinates = (x, y)
@@ -243,7 +241,6 @@ def surface_conditions():
 def shear_row():
     """The S_xy row at its leading order O(delta), with W from the kinematics and the
     tangential traction T0 = Y_x (S_xx - S_yy) (the y^2 part of T0 + h^2 T2 is O(delta^3))."""
-    g = model_symbols()[0]
     S_xx, S_yy = base_stress()
     f = fields()
     residual = sp.expand(first_order_residual()[0, 1].subs(f["W"], surface_velocity()).doit())
@@ -319,7 +316,7 @@ def transverse_balance():
     T0 = sp.diff(f["Y"], x) * (S_xx - S_yy) - h**2 * f["T2"]
     tangential, normal = surface_conditions()
     s = sp.symbols("s_xx s_xy s_yy")
-    assert sp.expand(tangential.subs(s[1], T0 + h**2 * f["T2"]) ) == 0
+    assert sp.expand(tangential.subs(s[1], T0 + h**2 * f["T2"])) == 0
     sigma_yy_top = (sigma1[1, 1].subs(f["P3"], P3).subs(f["P"], P).subs(y, h)).doit()
     sigma_yy_top = sigma_yy_top.subs(f["T0"], T0).doit()
     # T2 in terms of X, P with P = Z + T0_x and T0 at leading order (error O(delta^5))
@@ -414,7 +411,8 @@ def elastic_bending_stiffness():
     """B in M = -B (Y'' - Y''(0)) for an elastic (a, b, c) = (1, 0, mu), non-growing
     (g = 0, S0 = 0) layer: the moment rows integrate to X = -2 mu (Y'' - Y''(0)),
     Z = -X; M = (2 h^3/3)(X - Z) (the F term vanishes with F). Returns 8 mu h^3 / 3."""
-    g, h, chi, k, a, b, c = model_symbols()
+    _, h, _, _, a, b, c = model_symbols()
+    g = model_symbols()[0]
     mu = sp.Symbol("mu", positive=True)
     S_xx, S_yy = base_stress()
     f = fields()
@@ -487,5 +485,3 @@ def viscous_amplitude(t_values, thickness: float, drag: float, wavenumber: float
     values = np.exp(growth_rate * np.asarray(t_values, float))
     return np.exp(function(values))
 
-
-__all__ = [name for name in dir() if not name.startswith("_") and name not in ("annotations", "math")]
