@@ -104,7 +104,9 @@ class WrinkleParameters:
     mu a0 k^2 / chi = 1/tau, reproduce the paper's fig:curves with mu = tau = 1:
     max_t Y_k / Y_k(0) is 106 for g tau -> 0, 149 at g tau = 0.1 (+40 %, the
     paper quotes ~50 %), peaks at 521 near g tau = 0.7, and falls to 4.5 at
-    g tau = 10 and 1.2 at g tau = 100; every maximum is reached near g t = 2.
+    g tau = 10 and 1.2 at g tau = 100; every maximum is reached near g t = 2
+    (system "printed"; the derived system's maxima come later, near g t = 2.7-2.9,
+    where k a > 1 and the slender model is out of range).
     """
 
     thickness: float = 0.1

@@ -8,9 +8,9 @@ section 3). Per Maxwell mode, with coefficients (a, b, c) of
     a (dS/dt + v.grad S - K S - S K^T) + b S = c (L + L^T - g I),   K = L - g/2 I,
     div v = g,     div(S - p I) = 0,
 
-for the layer |y - Y(x, t)| < h(t) = a0 e^{g t} (h is the brief's a; the letter
-a is the mode's coefficient here), whose faces carry the traction
-sigma n = -chi (v.n) n. Base state (:func:`base_state_rates`): v = (0, g y),
+for the layer |y - Y(x, t)| < h(t) = a0 e^{g t} (h is the half-thickness a of
+:mod:`~viscogrow.reduced.wrinkle` and of the SI; the letter a is the mode's
+coefficient here), whose faces carry the traction sigma n = -chi (v.n) n. Base state (:func:`base_state_rates`): v = (0, g y),
 uniform S0 = diag(S_xx, S_yy) from the channel's two ODEs, p0 = S_yy + chi h',
 load F = -2 h (S_xx - S_yy) summed over the modes.
 
@@ -75,7 +75,15 @@ coefficients differ (:func:`integrator_coefficients`):
    F ~ mu h (g tau ~ 1), so the leading-order bending keeps it.
 
 The factor (dY''/dt + g Y''), the memory coefficients C_xx, C_yy and the decay
-rates b + 2 a g, b agree with the printed system. Signs: the SI's fibre strain
+rates b + 2 a g, b agree with the printed system. Neglected: O((k h)^2)
+relative to the bending term (O(delta^6) in the Y_k row).
+
+Independent check (tests/test_wrinkle_derivation.py): for the viscous layer
+the first-order problem is an instantaneous Stokes problem solvable without
+the slender expansion, d ln Y_k/dt = 2 eta g sinh 2kh / ((chi/k)(1 + cosh 2kh)
++ 2 eta (sinh 2kh - 2kh)); expanded with chi ~ k^2 it agrees with the derived
+system through O((k h)^2) -- bending stiffness and load term -- and with
+neither the printed system nor the derived one without the (k h)^2/3 term. Signs: the SI's fibre strain
 +Y'' y and its torque balance T'' + F Y'' + K = 0 are both the opposite of the
 geometric ones (-Y'' (y - Y); M'' - F Y'' = K); the two cancel.
 
