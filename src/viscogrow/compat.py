@@ -15,6 +15,7 @@ lifting / set_bc scale     ``scale=``                  ``alpha=``
 bounding boxes             geometry.BoundingBoxTree    geometry.bb_tree
 point collisions           compute_collisions          compute_collisions_points
 gmsh I/O ghost mode        shared_facet default        explicit partitioner
+cell-wise dof lists        AdjacencyList (``.array``)  2-D ndarray
 =========================  ==========================  ==========================
 
 Nothing here imports DOLFINx at module level, so ``library_versions`` works on
@@ -143,6 +144,31 @@ def expression(ufl_expression, space):
         x = ufl.SpatialCoordinate(space.mesh)
         ufl_expression = ufl_expression + (x[0] - x[0]) * ufl_expression
     return fem.Expression(ufl_expression, interpolation_points(space))
+
+
+# --- dof lists -----------------------------------------------------------------
+
+def _cell_array(dofs, width: int):
+    import numpy as np
+
+    return np.asarray(dofs if isinstance(dofs, np.ndarray) else dofs.array).reshape(-1, width)
+
+
+def cell_nodes(mesh):
+    """(cells, 3) geometry node indices of each triangle of a straight-sided mesh."""
+    return _cell_array(mesh.geometry.dofmap, 3)
+
+
+def vertex_dofs(mesh, space):
+    """For each geometry node of a straight-sided (P1) mesh, local ghosts included, the
+    (blocked) dof of the Lagrange ``space`` at that vertex: a Lagrange element of any
+    degree numbers its vertex dofs first, in the cell's vertex order."""
+    import numpy as np
+
+    dofs = _cell_array(space.dofmap.list, space.dofmap.dof_layout.num_dofs)[:, :3]
+    result = np.empty(len(mesh.geometry.x), dtype=np.int32)
+    result[cell_nodes(mesh).ravel()] = dofs.ravel()
+    return result
 
 
 # --- point location ----------------------------------------------------------

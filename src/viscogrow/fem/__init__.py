@@ -13,7 +13,7 @@ import logging
 _EXPORTS = {
     "BOUNDARY_CONDITIONS": "boundary", "BoundaryCondition": "boundary",
     "Frictionless": "boundary", "Inflow": "boundary", "NavierSlip": "boundary",
-    "NoSlip": "boundary", "Traction": "boundary", "wall": "boundary",
+    "NoSlip": "boundary", "SurfaceFriction": "boundary", "Traction": "boundary", "wall": "boundary",
     "FEMProblem": "problem", "FEMResult": "problem",
     "FEMDivergence": "stepping", "TimeStepper": "stepping", "solve_fem": "stepping",
     "has_checkpoint": "checkpoint",

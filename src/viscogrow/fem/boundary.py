@@ -16,6 +16,9 @@ on v is strong, and w_v vanishes where v is prescribed.
 - :class:`Traction` (YAML ``traction_free``): sigma n = h, the term -int h.w_v ds; it
   prescribes the normal traction, so it fixes the pressure level.
 - :class:`Inflow`: v = velocity(x, t), re-interpolated at every step.
+- :class:`SurfaceFriction` (YAML ``friction``): a free surface resisted by the medium
+  around it, sigma n = -chi (v.n) n (no tangential traction), the term
+  int chi (v.n)(w_v.n) ds; it fixes the pressure level.
 
 v.n = 0 is imposed as a Dirichlet condition on the normal velocity component, which
 needs the boundary to be a straight line normal to a coordinate axis. Where v.n < 0
@@ -186,6 +189,36 @@ class Traction(BoundaryCondition):
 
 
 @dataclass
+class SurfaceFriction(BoundaryCondition):
+    """sigma n = -drag (v.n) n: the surrounding medium resists the surface's normal
+    motion with the friction coefficient chi = ``drag`` and takes no tangential traction
+    (the SI's wrinkling layer: sigma_yy = -chi da/dt on a flat face of a thickening
+    layer, -2 chi dY/dt per unit length on a layer moving across)."""
+
+    drag: float = 0.0
+    fixes_pressure: ClassVar[bool] = True
+
+    def __post_init__(self):
+        if not self.drag >= 0:
+            raise ValueError(f"the friction coefficient chi must be >= 0, got {self.drag}")
+
+    def momentum_terms(self, v, w_v, boundary: Boundary):
+        import ufl  # deferred: this module stays importable without the FE stack
+        from dolfinx import fem
+        from petsc4py import PETSc
+
+        n = ufl.FacetNormal(boundary.problem.mesh)
+        drag = fem.Constant(boundary.problem.mesh, PETSc.ScalarType(self.drag))
+        return drag * ufl.dot(v, n) * ufl.dot(w_v, n) * boundary.ds
+
+    def preconditioner_terms(self, u, w_v, boundary: Boundary):
+        import ufl  # deferred: this module stays importable without the FE stack
+
+        n = ufl.FacetNormal(boundary.problem.mesh)
+        return self.drag * ufl.dot(u, n) * ufl.dot(w_v, n) * boundary.ds
+
+
+@dataclass
 class Inflow(BoundaryCondition):
     """v = velocity(x, t) (strong, re-interpolated at every step); where v.n < 0 the
     material enters with the excess stress ``stress(x, t, mode_index)`` (default
@@ -204,7 +237,8 @@ class Inflow(BoundaryCondition):
 # the YAML ``kind:`` of each condition (``scenes/fem_study.py``)
 BOUNDARY_CONDITIONS: dict[str, type[BoundaryCondition]] = {
     "frictionless": Frictionless, "symmetry": Frictionless, "no_slip": NoSlip,
-    "navier_slip": NavierSlip, "traction_free": Traction, "inflow": Inflow}
+    "navier_slip": NavierSlip, "traction_free": Traction, "inflow": Inflow,
+    "friction": SurfaceFriction}
 
 
 def wall(slip: float) -> BoundaryCondition:
@@ -299,5 +333,6 @@ def _pressure_pin(W):
 
 
 __all__ = ["BOUNDARY_CONDITIONS", "Boundary", "BoundaryCondition", "DirichletConditions",
-           "Frictionless", "Inflow", "NavierSlip", "NoSlip", "Traction", "dirichlet_conditions",
+           "Frictionless", "Inflow", "NavierSlip", "NoSlip", "SurfaceFriction", "Traction",
+           "dirichlet_conditions",
            "normal_axis", "wall"]

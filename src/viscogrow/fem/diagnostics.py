@@ -8,9 +8,13 @@ vector DG0 space with one component per quantity,
 
 assembles, cell by cell, every integral at once; summing the owned cells
 (and over ranks) gives int q_k dx and int r_k ds. Means divide by the domain
-area or boundary length.
+area or boundary length. A problem's ``functionals`` (name -> f(fields), a scalar
+UFL form of the namespace of :class:`WeakFields`) are assembled beside them.
 """
 from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
 
 import numpy as np
 import ufl
@@ -23,6 +27,22 @@ from viscogrow.fem.measure import PointSampler
 from viscogrow.fem.spaces import PRESSURE, VELOCITY
 
 COMPONENTS = {"xx": (0, 0), "xy": (0, 1), "yy": (1, 1)}
+
+
+@dataclass
+class WeakFields:
+    """What a functional may integrate: the coordinate x, the outward normal n, the
+    state's v, p, Cauchy stress sigma and total excess stress S (UFL), the cell measure
+    dx and ds(name), the measure of a named boundary."""
+
+    x: Any
+    n: Any
+    v: Any
+    p: Any
+    sigma: Any
+    S: Any
+    dx: Any
+    ds: Callable[[str], Any]
 
 
 class Diagnostics:
@@ -60,6 +80,11 @@ class Diagnostics:
         for k, (name, key) in enumerate(self.boundary_keys):
             integrand += boundary[name][key] * psi[offset + k] * ds(problem.boundary_names[name])
         self.form = fem.form(with_quadrature_degree(integrand, quadrature_degree(problem)))
+        weak = WeakFields(ufl.SpatialCoordinate(mesh), n, v, p, sigma, total,
+                          ufl.Measure("dx", domain=mesh), lambda name: ds(problem.boundary_names[name]))
+        self.functionals = {name: fem.form(with_quadrature_degree(functional(weak),
+                                                                  quadrature_degree(problem)))
+                            for name, functional in problem.functionals.items()}
         self.size = size
         self.owned_cells = mesh.topology.index_map(mesh.topology.dim).size_local
         self.probes_at = PointSampler(mesh, problem.probes)
@@ -84,6 +109,8 @@ class Diagnostics:
                 values[f"flux_{name}"] = total[offset + k]
             elif key != "length":
                 values[f"{key}_{name}"] = total[offset + k] / lengths[name]
+        for name, form in self.functionals.items():
+            values[name] = self.mesh.comm.allreduce(fem.assemble_scalar(form), op=MPI.SUM)
         return values
 
     def probes(self, pressure: fem.Function, stresses: list[fem.Function]) -> dict[str, float]:

@@ -31,8 +31,10 @@ class FieldWriter:
 
         self.stress_expressions = None
 
-    def write(self, t: float, velocity, pressure, *stresses) -> None:
-        """Write the collapsed v, p and mode stresses (stored components) at time t."""
+    def write(self, t: float, velocity, pressure, *stresses, displacement=None) -> None:
+        """Write the collapsed v, p and mode stresses (stored components) at time t, and
+        on a moving mesh its nodes' ``displacement`` from the mesh written first (in
+        ParaView: Warp By Vector)."""
         if self.stress_expressions is None:  # compiled once; the Functions are reused
             self.sources = [fem.Function(stress.function_space) for stress in stresses]
             self.stress_expressions = [
@@ -48,6 +50,8 @@ class FieldWriter:
             self.total.x.array[:] += output.x.array
         for function in [self.velocity, self.pressure, self.total]:
             self.file.write_function(function, t)
+        if displacement is not None:
+            self.file.write_function(displacement, t)
         if len(self.stresses) > 1:
             for function in self.stresses:
                 self.file.write_function(function, t)

@@ -43,6 +43,10 @@ and the entering stress S_in belong to the boundary conditions (``boundary.py``)
 also give their strong parts. Every parameter is a ``fem.Constant`` so one compiled
 form serves all parameter values and times.
 
+On a mesh whose nodes move with velocity w (``mesh_motion.py``) the dofs' time
+derivative is taken along the nodes' paths (ALE), so v in the transport v.grad S, in
+the fluxes (v.n) and in SUPG becomes v - w; the upper-convected terms K S keep v.
+
 Quadrature (:func:`quadrature_degree`): with stress unknowns every integrand is a
 polynomial and FFCx's estimate of its degree is exact: with velocity degree k and
 stress degree l the largest are the upwind facet terms (v.n)[S]:[T], of degree
@@ -146,10 +150,10 @@ def mode_stress(problem: FEMProblem, mode, constants: "ModeConstants", unknowns)
     return as_symmetric_tensor(unknowns)
 
 
-def upper_convected_transport(S, v, g, dim: int):
-    """v.grad S - K S - S K^T with K = L - g/D I."""
+def upper_convected_transport(S, v, g, dim: int, advecting=None):
+    """u.grad S - K S - S K^T with K = L - g/D I, u = ``advecting`` (default v)."""
     K = ufl.grad(v) - g / dim * ufl.Identity(dim)
-    return ufl.dot(ufl.grad(S), v) - K * S - S * K.T
+    return ufl.dot(ufl.grad(S), v if advecting is None else advecting) - K * S - S * K.T
 
 
 @dataclass
@@ -166,8 +170,9 @@ class Forms:
 
 
 def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Function,
-                          w_older: fem.Function, time: TimeLevel) -> Forms:
-    """Residual F(w) = F_v + F_p + sum_i F_i and its Jacobian (module docstring)."""
+                          w_older: fem.Function, time: TimeLevel, mesh_velocity=None) -> Forms:
+    """Residual F(w) = F_v + F_p + sum_i F_i and its Jacobian (module docstring);
+    ``mesh_velocity`` the nodes' velocity w of a moving mesh."""
     mesh = problem.mesh
     dim = mesh.geometry.dim
     x = ufl.SpatialCoordinate(mesh)
@@ -184,8 +189,9 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
     w_v, q = tests[VELOCITY], tests[PRESSURE]
     g = growth_rate_ufl(problem, x, t)
     strain_rate = growth_corrected_strain_rate(v, g, dim)
-    vn = ufl.dot(v, n)
-    vn_facet = ufl.dot(v("+"), n("+"))
+    advecting = v if mesh_velocity is None else v - mesh_velocity
+    vn = ufl.dot(advecting, n)
+    vn_facet = ufl.dot(advecting("+"), n("+"))
     inflow = (vn - abs(vn)) / 2  # min(v.n, 0)
 
     modes, mode_stresses = [], []
@@ -201,7 +207,8 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
         S_old = mode_stress(problem, mode, constants, ufl.split(w_old)[k])
         S_older = mode_stress(problem, mode, constants, ufl.split(w_older)[k])
         dS_dt = (time.alpha[0] * S + time.alpha[1] * S_old + time.alpha[2] * S_older) / time.dt
-        R = a * (dS_dt + upper_convected_transport(S, v, g, dim)) + b * S - c * strain_rate
+        R = a * (dS_dt + upper_convected_transport(S, v, g, dim, advecting)) + b * S \
+            - c * strain_rate
         if problem.stress_source is not None:
             R = R - problem.stress_source(x, t, i)
         F += ufl.inner(R, T) * ufl.dx
@@ -210,8 +217,8 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
             if problem.stabilisation == "upwind":
                 F += a * abs(vn_facet) / 2 * ufl.inner(ufl.jump(S), ufl.jump(T)) * dS
         elif problem.stabilisation == "supg":
-            delta = 1 / ufl.sqrt(4 * ufl.dot(v, v) / h ** 2 + 4 / time.dt ** 2)
-            F += delta * ufl.inner(R, ufl.dot(ufl.grad(T), v)) * ufl.dx
+            delta = 1 / ufl.sqrt(4 * ufl.dot(advecting, advecting) / h ** 2 + 4 / time.dt ** 2)
+            F += delta * ufl.inner(R, ufl.dot(ufl.grad(T), advecting)) * ufl.dx
         for boundary, condition in boundaries:
             S_in = condition.entering_stress(x, t, i)
             F += -a * inflow * ufl.inner(S if S_in is None else S - S_in, T) * boundary.ds

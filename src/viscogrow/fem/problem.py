@@ -31,7 +31,8 @@ from viscogrow.material import Material
 
 # the discretisation's choices, for FEMProblem and for the YAML (scenes/fem_study.py)
 CHOICES = {"scheme": ("euler", "bdf2"), "linear_solver": ("mumps", "fieldsplit", "commutator"),
-           "stress_family": ("DG", "CG"), "stress_formulation": ("stress", "log_conformation")}
+           "stress_family": ("DG", "CG"), "stress_formulation": ("stress", "log_conformation"),
+           "mesh_motion": ("fixed", "lagrangian")}
 STABILISATIONS = {"DG": ("upwind", "none"), "CG": ("supg", "none")}
 
 
@@ -71,6 +72,7 @@ class FEMProblem:
     stress_family: str = "DG"            # "DG" (upwind fluxes) | "CG" (SUPG)
     stabilisation: str = "upwind"        # DG: "upwind" | "none";  CG: "supg" | "none"
     stress_formulation: str = "stress"   # "stress" | "log_conformation" (fem.conformation)
+    mesh_motion: str = "fixed"           # "fixed" | "lagrangian": nodes move with v (mesh_motion.py)
     drag: float = 0.0                    # substrate drag coefficient Gamma
     substrate_velocity: Callable[[Any, Any], Any] | None = None
     body_force: Callable[[Any, Any], Any] | None = None            # f(x, t)
@@ -88,6 +90,8 @@ class FEMProblem:
     checkpoint_every: int = 0
     restart_from: str | None = None     # ... and continue from such a checkpoint
     probes: list[tuple[float, float]] = field(default_factory=list)
+    # name -> f(fields) returning a scalar UFL form, evaluated after every step (diagnostics.py)
+    functionals: dict[str, Callable[[Any], Any]] = field(default_factory=dict)
     xdmf_path: str | None = None
     xdmf_times: list[float] | None = None   # write at these times (nearest step) ...
     xdmf_every: int = 0                      # ... or every n steps (0: first and last only)
@@ -101,6 +105,9 @@ class FEMProblem:
                              "three-field (S, v, p) problem is not inf-sup stable (use DG)")
         if self.stress_formulation == "log_conformation" and self.stress_family != "DG":
             raise ValueError("log_conformation needs DG stresses (nodal values)")
+        if self.mesh_motion == "lagrangian" and self.linear_solver == "commutator":
+            raise ValueError("linear_solver commutator is for fixed meshes (its transport "
+                             "operator has no mesh velocity)")
         unknown = set(self.boundary_conditions) - set(self.boundary_names)
         if unknown:
             raise ValueError(f"boundary conditions on unknown boundaries {sorted(unknown)} "
@@ -119,7 +126,8 @@ class FEMResult:
     the normal / tangential Cauchy traction, ``flux_<boundary>`` the outward
     volume flux, ``probe<k>_<q>`` values at the probe points, and per step
     ``newton_iterations``, ``ksp_iterations`` (summed over the three solves of the
-    Richardson start of BDF2), ``dt``. Quantities ``q``: ``S_xx``,
+    Richardson start of BDF2), ``dt``, ``mesh_quality`` (moving meshes: the smallest
+    cell shape measure, ``mesh_motion.py``) and the problem's ``functionals``. Quantities ``q``: ``S_xx``,
     ``S_xy``, ``S_yy`` (total excess stress), ``S<i>_xx``... (mode i, 0-based, only
     with several modes), ``p``, ``sigma_xx``, ``sigma_xy``, ``sigma_yy`` (at probes
     sigma = S - p I without the solvent part).

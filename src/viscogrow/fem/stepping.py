@@ -36,6 +36,11 @@ The loop (:meth:`TimeStepper.run`) has three seams::
 A rejected or failed attempt restores the unknowns and the mesh coordinates, and
 ``before_step`` is called again with the new dt.
 
+With ``problem.mesh_motion = "lagrangian"`` the nodes move with the material
+(:mod:`viscogrow.fem.mesh_motion`): every solve of a step is then a fixed point of
+the node positions and the velocity, the Richardson start extrapolates the positions
+with the unknowns, and each step records the cells' ``mesh_quality``.
+
 If no boundary prescribes the normal traction (no :class:`~viscogrow.fem.boundary.Traction`
 boundary), p is fixed only up to a constant: one pressure dof is pinned
 (``boundary.py``) and after each solve p is shifted to zero mean.
@@ -57,6 +62,7 @@ from viscogrow.fem.diagnostics import Diagnostics
 from viscogrow.fem.fields import FieldWriter
 from viscogrow.fem.forms import TimeLevel, growing_maxwell_forms
 from viscogrow.fem.measure import integrate
+from viscogrow.fem.mesh_motion import LagrangianMotion
 from viscogrow.fem.conformation import log_conformation_values, stress_values
 from viscogrow.fem.newton import NewtonSolver, VelocityCommutator
 from viscogrow.fem.problem import FEMProblem, FEMResult
@@ -164,7 +170,9 @@ class TimeStepper:
                                  problem.stress_degree, self.number_of_modes)
         self.w, self.w_old, self.w_older = fem.Function(W), fem.Function(W), fem.Function(W)
         self.time = TimeLevel.create(mesh)
-        forms = growing_maxwell_forms(problem, self.w, self.w_old, self.w_older, self.time)
+        self.motion = LagrangianMotion(mesh, W) if problem.mesh_motion == "lagrangian" else None
+        forms = growing_maxwell_forms(problem, self.w, self.w_old, self.w_older, self.time,
+                                      self.motion and self.motion.velocity)
         self.dirichlet = dirichlet_conditions(problem, W, self.time.t)
         residual, jacobian = fem.form(forms.residual), fem.form(forms.jacobian)
         iterative = problem.linear_solver != "mumps"
@@ -182,7 +190,7 @@ class TimeStepper:
         self.fields = _Fields(W, self.number_of_modes, _log_conformation_moduli(problem))
         if not self.dirichlet.fixes_pressure:
             self.pressure_integral = fem.form(ufl.split(self.w)[PRESSURE] * ufl.dx)
-            self.area = integrate(mesh, fem.Constant(mesh, 1.0) * ufl.dx(domain=mesh))
+            self.area_integral = fem.form(fem.Constant(mesh, 1.0) * ufl.dx(domain=mesh))
         _assign_initial_state(problem, W, self.w)
         self.w_old.x.array[:] = self.w.x.array
         self.stress_levels = _StressLevels(W, self.number_of_modes)
@@ -199,6 +207,7 @@ class TimeStepper:
         """This rank's whole state after a step (for a checkpoint)."""
         return {"arrays": [f.x.array.copy() for f in (self.w, self.w_old, self.w_older)],
                 "geometry": self.mesh.geometry.x.copy(),
+                "motion": self.motion and self.motion.state(),
                 "stress_history": self.stress_levels.history, "times": self.times,
                 "records": self.records, "t": self.t, "dt": self.dt,
                 "previous_dt": self.previous_dt, "step": self.step_count}
@@ -207,6 +216,8 @@ class TimeStepper:
         for function, values in zip((self.w, self.w_old, self.w_older), state["arrays"]):
             function.x.array[:] = values
         self.mesh.geometry.x[:] = state["geometry"]
+        if self.motion is not None:
+            self.motion.restore(state["motion"])
         self.stress_levels.history = state["stress_history"]
         self.times, self.records = state["times"], state["records"]
         self.t, self.dt, self.previous_dt = state["t"], state["dt"], state["previous_dt"]
@@ -221,26 +232,47 @@ class TimeStepper:
     def _advance(self, t_new: float, dt: float, previous_dt: float | None) -> tuple[int, int]:
         """Solve for w at t_new from w_old (and w_older if previous_dt is given)."""
         self.time.set(t_new, dt, previous_dt)
-        self.dirichlet.update()
-        iterations = self.solver.solve()
+        if self.motion is None:
+            self.dirichlet.update()
+            iterations = self.solver.solve()
+        else:
+            def solve():  # on the nodes' new positions
+                self.dirichlet.update()
+                return self.solver.solve()
+
+            predicted = self.motion.node_velocity(self.w_old.x.array)
+            if previous_dt is not None:
+                predicted = predicted + (dt / previous_dt) * (
+                    predicted - self.motion.node_velocity(self.w_older.x.array))
+            iterations = self.motion.follow(solve, self.w, predicted, dt, self.time.alpha)
         if not self.dirichlet.fixes_pressure:
-            mean = integrate(self.mesh, self.pressure_integral) / self.area
+            mean = (integrate(self.mesh, self.pressure_integral)
+                    / integrate(self.mesh, self.area_integral))
             self.w.x.array[self.fields.dofs[PRESSURE]] -= mean
         return iterations
 
     def _richardson_euler(self, t_new: float, dt: float) -> tuple[int, int]:
-        """Second-order start: w = 2 w_{dt/2, dt/2} - w_dt from implicit Euler steps."""
-        w, w_old = self.w, self.w_old
+        """Second-order start: w = 2 w_{dt/2, dt/2} - w_dt from implicit Euler steps (and
+        so the node positions of a moving mesh)."""
+        w, w_old, motion = self.w, self.w_old, self.motion
         start = w_old.x.array.copy()
         first = self._advance(t_new - dt / 2, dt / 2, None)
         w_old.x.array[:] = w.x.array
+        if motion is not None:
+            start_positions = motion.old.copy()
+            motion.old[:] = motion.positions
         second = self._advance(t_new, dt / 2, None)
         two_halves = w.x.array.copy()
+        if motion is not None:
+            two_halves_positions = motion.positions.copy()
+            motion.old[:] = start_positions
         w_old.x.array[:] = start
         w.x.array[:] = two_halves
         third = self._advance(t_new, dt, None)
         w.x.array[:] = 2 * two_halves - w.x.array
         w.x.scatter_forward()
+        if motion is not None:
+            motion.positions[:] = 2 * two_halves_positions - motion.positions
         return tuple(a + b + c for a, b, c in zip(first, second, third))
 
     def _solve(self, dt: float) -> tuple[int, int]:
@@ -268,6 +300,7 @@ class TimeStepper:
             dt = end - self.t
         self.dt = dt
         before, geometry = self.w_old.x.array.copy(), self.mesh.geometry.x.copy()
+        self.motion_before = self.motion and self.motion.state()
         if self.before_step is not None:
             self.before_step(self.t, dt)
         try:
@@ -300,6 +333,8 @@ class TimeStepper:
         self.w_old.x.array[:] = old
         self.w.x.array[:] = old
         self.mesh.geometry.x[:] = geometry
+        if self.motion is not None:
+            self.motion.restore(self.motion_before)
 
     # --- after an accepted step ----------------------------------------------
     def after_step(self) -> dict:
@@ -313,8 +348,12 @@ class TimeStepper:
         self.w_older.x.array[:] = self.w_old.x.array
         self.w_old.x.array[:] = self.w.x.array
         self.previous_dt, self.dt = self.dt, self.next_dt
+        if self.motion is not None:
+            self.motion.shift()
 
         values = self.diagnostics.integrals()
+        if self.motion is not None:
+            values["mesh_quality"] = self.motion.quality()
         if problem.probes:
             _, pressure, *stresses = self.fields.extract(self.w)
             values.update(self.diagnostics.probes(pressure, stresses))
@@ -327,7 +366,8 @@ class TimeStepper:
                 and self.step_count % problem.checkpoint_every == 0:
             write_checkpoint(problem.checkpoint_path, self.mesh.comm, self.state())
         if self.writer is not None and self._fields_due():
-            self.writer.write(self.t, *self.fields.extract(self.w))
+            self.writer.write(self.t, *self.fields.extract(self.w),
+                              displacement=self.motion and self.motion.current_displacement())
         return values
 
     def _fields_due(self) -> bool:

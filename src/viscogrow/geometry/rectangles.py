@@ -4,14 +4,19 @@ Channel (paper Fig. ``fig:channel``, SI "Viscoelastic Growing Matter in a
 Channel"): walls at x = -W and x = +W, growth along y in 0 <= y <= H.
 
 Layer (SI wrinkling): a strip of thickness h between two walls at x = 0 and
-x = length, free faces at y = -h/2 and y = +h/2.
+x = length, free faces at y = Y(x) - h/2 and y = Y(x) + h/2 about a midline Y.
 
 Both have the boundaries ``wall_left``, ``wall_right``, ``bottom``, ``top``.
-Meshes are graded towards the walls with a Gmsh distance/threshold field: the
+Channel meshes are graded towards the walls with a Gmsh distance/threshold field: the
 element size is ``wall_mesh_size`` on the walls and grows linearly to
-``mesh_size`` over ``grading_distance``.
+``mesh_size`` over ``grading_distance``. The layer's mesh is structured (Gmsh
+transfinite, alternating diagonals): a layer that thickens e^{g t} at fixed length
+stretches its cells across, so they start flat (``cells_along`` x ``cells_across``)
+and may end tall without any cell degenerating (``fem/mesh_motion.py``).
 """
 from __future__ import annotations
+
+from typing import Callable
 
 from mpi4py import MPI
 
@@ -22,8 +27,10 @@ BOUNDARIES = ("bottom", "wall_right", "top", "wall_left")  # counter-clockwise f
 
 def _rectangle(gmsh, x0: float, y0: float, width: float, height: float,
                mesh_size: float, wall_mesh_size: float | None,
-               grading_distance: float | None, order: int) -> None:
-    """Mesh [x0, x0 + width] x [y0, y0 + height] with named edges in the current model."""
+               grading_distance: float | None, order: int,
+               cells: tuple[int, int] | None = None) -> None:
+    """Mesh [x0, x0 + width] x [y0, y0 + height] with named edges in the current model;
+    ``cells`` = (along x, along y) makes it structured instead."""
     gmsh.model.add("rectangle")
     surface = gmsh.model.occ.addRectangle(x0, y0, 0.0, width, height)
     gmsh.model.occ.synchronize()
@@ -44,6 +51,14 @@ def _rectangle(gmsh, x0: float, y0: float, width: float, height: float,
         gmsh.model.addPhysicalGroup(1, [edges[name]], tag)
         gmsh.model.setPhysicalName(1, tag, name)
 
+    if cells is not None:
+        for name, count in (("bottom", cells[0]), ("top", cells[0]),
+                            ("wall_left", cells[1]), ("wall_right", cells[1])):
+            gmsh.model.mesh.setTransfiniteCurve(edges[name], count + 1)
+        gmsh.model.mesh.setTransfiniteSurface(surface, "Alternate")
+        gmsh.model.mesh.generate(2)
+        gmsh.model.mesh.setOrder(order)
+        return
     gmsh.model.mesh.setSize(gmsh.model.getEntities(0), mesh_size)
     gmsh.option.setNumber("Mesh.MeshSizeMax", mesh_size)
     if wall_mesh_size is not None and wall_mesh_size < mesh_size:
@@ -82,9 +97,16 @@ def channel_mesh(half_width: float, length: float, mesh_size: float,
                            mesh_size, wall_mesh_size, grading_distance, order)
 
 
-def layer_mesh(length: float, thickness: float, mesh_size: float,
-               wall_mesh_size: float | None = None, grading_distance: float | None = None,
-               order: int = 1, comm: MPI.Comm = MPI.COMM_WORLD, msh_path: str | None = None):
-    """(mesh, facet_tags, names) of the layer [0, length] x [-h/2, h/2] between walls."""
-    return _mesh_rectangle(comm, msh_path, 0.0, -0.5 * thickness, length, thickness,
-                           mesh_size, wall_mesh_size, grading_distance, order)
+def layer_mesh(length: float, thickness: float, cells_along: int, cells_across: int,
+               midline: Callable | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
+               msh_path: str | None = None):
+    """(mesh, facet_tags, names) of the layer 0 <= x <= length, |y - Y(x)| <= h/2 between
+    walls, structured with ``cells_along`` x ``cells_across`` squares of two triangles:
+    the rectangle's nodes shifted by the midline Y = ``midline(x)`` (NumPy; default 0),
+    exact at the nodes of the straight-sided cells."""
+    mesh, facet_tags, names = _mesh_rectangle(
+        comm, msh_path, 0.0, -0.5 * thickness, length, thickness, max(length, thickness),
+        None, None, 1, (cells_along, cells_across))
+    if midline is not None:
+        mesh.geometry.x[:, 1] += midline(mesh.geometry.x[:, 0])
+    return mesh, facet_tags, names

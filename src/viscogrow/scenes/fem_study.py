@@ -13,7 +13,8 @@ A scene section holds three sub-sections::
 
 Kinds (the classes of :mod:`viscogrow.fem.boundary`, :data:`BOUNDARY_CONDITIONS`):
 frictionless, symmetry (v.n = 0, no tangential traction), no_slip, navier_slip
-(tangential traction -slip v.t, plus optional ``traction`` data), traction_free (an
+(tangential traction -slip v.t, plus optional ``traction`` data), friction (a free
+surface in a resisting medium, sigma n = -drag (v.n) n), traction_free (an
 outlet; optional ``traction: [h_x, h_y]``, sigma n = h), inflow (velocity components
 and, optionally, the entering excess stress [S_xx, S_xy, S_yy] of every mode). Data
 are expressions of x, y, t; a key that the kind does not take is an error.
@@ -71,12 +72,13 @@ BOUNDARY_DATA = {"velocity": (2, "[v_x, v_y]"), "traction": (2, "[h_x, h_y]"),
 class BoundarySection(Section):
     """One boundary's condition: ``kind``, a key of
     :data:`viscogrow.fem.boundary.BOUNDARY_CONDITIONS`, and the parameters of that
-    condition's class: ``slip`` (navier_slip), ``velocity`` (inflow, required),
+    condition's class: ``slip`` (navier_slip), ``drag`` (friction), ``velocity`` (inflow, required),
     ``stress`` (inflow: the entering excess stress of every mode), ``traction``
     (navier_slip, traction_free), as lists of expressions of x, y, t."""
 
     kind: str
     slip: Optional[NonNegativeNumber] = None
+    drag: Optional[NonNegativeNumber] = None
     velocity: Optional[list[Union[float, str]]] = None
     stress: Optional[list[Union[float, str]]] = None
     traction: Optional[list[Union[float, str]]] = None
@@ -91,7 +93,7 @@ class BoundarySection(Section):
             raise ValueError(f"kind: expected one of {', '.join(BOUNDARY_CONDITIONS)}, "
                              f"got {self.kind!r}")
         parameters = {f.name: f for f in dataclasses.fields(self.condition_class)}
-        for key in ("slip", *BOUNDARY_DATA):
+        for key in ("slip", "drag", *BOUNDARY_DATA):
             if getattr(self, key) is not None and key not in parameters:
                 raise ValueError(f"{key}: not a parameter of kind {self.kind} "
                                  f"(it takes {', '.join(parameters) or 'none'})")
@@ -178,7 +180,7 @@ def _boundary_condition(section: BoundarySection):
         return lambda x, t, mode: ufl.as_matrix(
             [[xx.to_ufl(x, t), xy.to_ufl(x, t)], [xy.to_ufl(x, t), yy.to_ufl(x, t)]])
 
-    converters = {"slip": float, "velocity": vector, "traction": vector,
+    converters = {"slip": float, "drag": float, "velocity": vector, "traction": vector,
                   "stress": symmetric_tensor}
     given = {key: convert(getattr(section, key)) for key, convert in converters.items()
              if getattr(section, key) is not None}
@@ -204,16 +206,23 @@ def build_problem(config, section: FEMSection, context: RunContext):
     if unknown:
         raise ValueError(f"boundaries: {sorted(unknown)[0]!r} is not a boundary of the mesh "
                          f"({', '.join(sorted(names))})")
-    from ..fem import has_checkpoint
-
-    options = section.fem
-    xdmf = str(context.folder / f"{context.name}_fields.xdmf") if options.xdmf else None
-    checkpoint = str(context.folder / f"{context.name}_checkpoint")
-    restart = checkpoint if context.resume and has_checkpoint(checkpoint, comm) else None
     return FEMProblem(
         mesh, facet_tags, names, config.material.to_material(), config.growth.expression,
         {name: _boundary_condition(b) for name, b in section.boundaries.items()},
-        end_time=config.time.end, dt=config.time.dt, scheme=options.scheme,
+        end_time=config.time.end, dt=config.time.dt,
+        **discretisation(section.fem, context, comm))
+
+
+def discretisation(options: DiscretisationSection, context: RunContext, comm) -> dict:
+    """The FEMProblem keywords of a ``fem:`` section: scheme, elements, solver, and the
+    run's checkpoint (resumed from when ``--resume`` finds one) and XDMF paths."""
+    from ..fem import has_checkpoint
+
+    xdmf = str(context.folder / f"{context.name}_fields.xdmf") if options.xdmf else None
+    checkpoint = str(context.folder / f"{context.name}_checkpoint")
+    restart = checkpoint if context.resume and has_checkpoint(checkpoint, comm) else None
+    return dict(
+        scheme=options.scheme,
         adaptive=options.adaptive, time_tolerance=options.time_tolerance,
         velocity_degree=options.velocity_degree, stress_degree=options.stress_degree,
         stress_family=options.stress_family, stabilisation=options.stabilisation,
@@ -226,14 +235,14 @@ def build_problem(config, section: FEMSection, context: RunContext):
         probes=[tuple(p) for p in options.probes], xdmf_path=xdmf, xdmf_every=options.xdmf_every)
 
 
-def solve(problem, context: RunContext):
-    """solve_fem with progress; a divergence past the step cuts becomes a SceneFailure
-    that keeps the run up to its last good step."""
+def solve(problem, context: RunContext, on_step=None):
+    """solve_fem with progress (and ``on_step``, see solve_fem); a divergence past the
+    step cuts becomes a SceneFailure that keeps the run up to its last good step."""
     from ..fem import FEMDivergence, solve_fem
     from ..runs import SceneFailure
 
     try:
-        return solve_fem(problem, lambda t: context.progress(t / problem.end_time))
+        return solve_fem(problem, lambda t: context.progress(t / problem.end_time), on_step)
     except FEMDivergence as err:
         raise SceneFailure(str(err), fem_run_result(err.partial, {})) from None
 
