@@ -13,6 +13,10 @@ CORPUS = [
      "material.solvent_viscosity: not used here: the beam's q-evolution"),
     ("solvent-in-wrinkle", "scene: wrinkle\nmaterial: {mu: 1, tau: 1, solvent_viscosity: 0.5}\n",
      [], "material.solvent_viscosity: not used here"),
+    ("mesh-in-reduced-wrinkle", "scene: wrinkle\nwrinkle: {mesh: {cells_along: 8}}\n", [],
+     "wrinkle.mesh: not used here: the reduced model has no mesh"),
+    ("amplitude-in-fem-wrinkle", "scene: wrinkle\nmodel: fem\nwrinkle: {initial_amplitude: 2}\n",
+     [], "wrinkle.initial_amplitude: not used here: the FEM starts from wrinkle.perturbation"),
     ("solvent-in-reduced-pore", "scene: porous\nmaterial: {eta: 1, tau: 0.1, "
      "solvent_viscosity: 0.5}\n", [], "only the grain cell (model: fem, porous.geometry: grains)"),
     ("time-in-porous", "scene: porous\ntime: {end: 5}\n", [],

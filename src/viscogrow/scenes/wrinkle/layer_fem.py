@@ -119,7 +119,8 @@ def run_layer(config, params, context: RunContext) -> RunResult:
 
     mesh, facet_tags, names = layer_mesh(length, 2 * a0, section.mesh.cells_along,
                                          section.mesh.cells_across, midline, comm)
-    initial_amplitude = midline_amplitude(mesh, facet_tags, names, k, length)
+    # eps = 0: the flat layer, Y_k stays the raw (round-off) amplitude
+    initial_amplitude = midline_amplitude(mesh, facet_tags, names, k, length) if epsilon else 0.0
     g = config.growth.expression.value()
     problem = FEMProblem(
         mesh, facet_tags, names, config.material.to_material(), config.growth.expression,

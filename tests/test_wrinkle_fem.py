@@ -1,0 +1,131 @@
+"""The wrinkling layer by the FEM on a mesh that moves with it (``scenes/wrinkle/layer_fem.py``,
+``fem/mesh_motion.py``).
+
+- The flat layer (perturbation 0) is the exact uniformly thickening state: v = (0, g y) is
+  in the P2 space and the stresses are uniform, so the only error is BDF2's in time: of
+  order 2 (8e-5 of F at dt = 0.0125), and the Richardson extrapolation of the steps
+  0.0125 and 0.00625 leaves 2e-6 (the third-order remainder, largest in the first steps,
+  where S starts from 0 at the rate E(v)), so 3e-6 bounds it. At g tau = 1, where the
+  channel's closed form has its removable singularity.
+- Linearity: the response to the perturbation eps is linear while eps e^{growth} << a.
+- ``mpirun -n 2`` gives the serial numbers; a run killed with SIGKILL and resumed ends at
+  the numbers of an uninterrupted one (the node positions of both time levels are in the
+  checkpoint).
+"""
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from viscogrow.material import Material, MaxwellMode
+from viscogrow.reference import channel_excess_stress
+
+from conftest import run_cli
+from test_results import ENV
+
+FLAT = ("scene: wrinkle\nmodel: fem\nmaterial: {mu: 1.0, tau: 1.0}\ngrowth: {rate: 1.0}\n"
+        "time: {end: 1.0, dt: 0.0125}\n"
+        "wrinkle: {thickness: 0.1, wall_separation: 1.0, perturbation: 0.0,\n"
+        "          mesh: {cells_along: 8, cells_across: 2}, fem: {xdmf: false}}\n")
+# a thick layer (k a0 = 0.3), whose fastest-growing mode is the imposed one
+THICK = ("scene: wrinkle\nmodel: fem\nmaterial: {mu: 1.0, tau: 1.0}\ngrowth: {rate: 1.0}\n"
+         "time: {end: 1.0, dt: 0.05}\n"
+         "wrinkle: {thickness: 0.3, wall_separation: 3.141592653589793, drag: 0.3,\n"
+         "          mesh: {cells_along: 16, cells_across: 4}, fem: {xdmf: false}}\n")
+
+
+def run_study(tmp_path, name: str, text: str, *settings: str, ranks: int | None = None):
+    study = tmp_path / f"{name}.yaml"
+    study.write_text(text)
+    out = tmp_path / name
+    result = run_cli("run", str(study), "--out", str(out),
+                     *[item for s in settings for item in ("--set", s)], mpi_ranks=ranks)
+    assert result.returncode == 0, result.stderr
+    with h5py.File(out / "results.h5", "r") as h5:
+        return ({key: h5["timeseries"][key][()] for key in h5["timeseries"]},
+                {key: h5["summary"][key][()] for key in h5["summary"]})
+
+
+def exact_flat_layer(t):
+    """a = a0 e^{g t}, F = -2 a (S_xx - S_yy) and S_xx of the channel (g = tau = mu = 1)."""
+    material = Material((MaxwellMode.from_parameters(mu=1.0, tau=1.0),))
+    S_xx, S_yy = channel_excess_stress(t, 1.0, material)
+    a = 0.1 * np.exp(t)
+    return {"thickness": a, "load": -2 * a * (S_xx - S_yy), "mean_S_xx": S_xx}
+
+
+def test_flat_layer_is_exact_but_for_the_second_order_time_error(tmp_path):
+    coarse, _ = run_study(tmp_path, "coarse", FLAT)
+    fine, _ = run_study(tmp_path, "fine", FLAT, "time.dt=0.00625")
+    assert np.allclose(fine["t"][1::2], coarse["t"])
+    exact = exact_flat_layer(coarse["t"])
+    for key, value in exact.items():
+        scale = np.max(np.abs(value))
+        errors = [np.max(np.abs(run - value)) / scale for run in (coarse[key], fine[key][1::2])]
+        assert 1.8 < np.log2(errors[0] / errors[1]) < 2.2, (key, errors)
+        extrapolated = (4 * fine[key][1::2] - coarse[key]) / 3
+        assert np.max(np.abs(extrapolated - value)) / scale < 3e-6, key
+    # the flat layer does not wrinkle, and its cells only stretch: halves of w x h
+    # rectangles, w = L/8, h = 2a/2, whose shape measure is sqrt(3) w h / (w^2 + h^2)
+    assert np.max(np.abs(fine["amplitude"])) < 1e-12
+    w, h = 1.0 / 8, fine["thickness"]
+    np.testing.assert_allclose(fine["mesh_quality"], np.sqrt(3) * w * h / (w**2 + h**2),
+                               rtol=1e-10)
+
+
+def test_the_wrinkle_is_linear_in_its_initial_amplitude(tmp_path):
+    one, summary = run_study(tmp_path, "one", THICK, "wrinkle.perturbation=1e-4")
+    two, _ = run_study(tmp_path, "two", THICK, "wrinkle.perturbation=2e-4")
+    # amplitudes are in units of Y_k(0): linearity makes them equal; the quadratic
+    # remainder is ~ eps e^{growth} / a0 (here 1e-4 times the amplification)
+    assert summary["max_amplitude"] > 1.5  # the wrinkle grows
+    np.testing.assert_allclose(two["amplitude"], one["amplitude"], rtol=1e-3)
+
+
+@pytest.mark.mpi
+def test_two_ranks_give_the_serial_numbers(tmp_path):
+    settings = ("time.end=0.3", "wrinkle.perturbation=1e-3")
+    serial, _ = run_study(tmp_path, "serial", THICK, *settings)
+    parallel, _ = run_study(tmp_path, "parallel", THICK, *settings, ranks=2)
+    np.testing.assert_array_equal(parallel["t"], serial["t"])
+    for key in ("amplitude", "thickness", "load", "bending_moment"):
+        np.testing.assert_allclose(parallel[key], serial[key], rtol=1e-7, err_msg=key)
+
+
+def test_sigkill_then_resume_ends_at_the_uninterrupted_numbers(tmp_path):
+    study = tmp_path / "long.yaml"
+    study.write_text(THICK.replace("fem: {xdmf: false}", "fem: {xdmf: false, checkpoint_every: 10}")
+                     .replace("dt: 0.05", "dt: 0.005"))
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "viscogrow", "run", str(study), "--out", str(out)]
+    process = subprocess.Popen(command, env=ENV, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
+    checkpoint = out / "run_checkpoint.rank0-of-1.pkl"
+    deadline = time.time() + 300
+    try:
+        while time.time() < deadline and not checkpoint.exists():
+            time.sleep(0.1)
+        time.sleep(1.0)
+        assert process.poll() is None, "the run ended before it could be killed"
+    finally:
+        process.send_signal(signal.SIGKILL)
+        process.wait()
+    resumed = subprocess.run(command + ["--resume"], env=ENV, capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    reference = subprocess.run([sys.executable, "-m", "viscogrow", "run", str(study), "--out",
+                                str(tmp_path / "reference")], env=ENV, capture_output=True)
+    assert reference.returncode == 0
+    with h5py.File(out / "results.h5", "r") as a, \
+            h5py.File(tmp_path / "reference" / "results.h5", "r") as b:
+        assert a.attrs["status"] == "complete"
+        assert 0 < a["summary/restarted_at"][()] < 1.0
+        np.testing.assert_array_equal(a["timeseries/t"][()], b["timeseries/t"][()])
+        for key in ("amplitude", "thickness", "load", "mesh_quality"):
+            np.testing.assert_allclose(a[f"timeseries/{key}"][()], b[f"timeseries/{key}"][()],
+                                       rtol=1e-12, atol=1e-14, err_msg=key)
