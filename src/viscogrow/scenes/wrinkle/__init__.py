@@ -65,7 +65,7 @@ class Section(_Base):
     drag: Optional[PositiveNumber] = None  # chi, friction with the surrounding medium
     initial_amplitude: Optional[PositiveNumber] = None  # Y_k(0)
     rtol: PositiveNumber = 1e-9  # relative tolerance of the stiff ODE integrator (all models)
-    perturbation: NonNegativeNumber = 1e-3  # FEM: Y(x, 0) = perturbation a0 sin(k x)
+    perturbation: NonNegativeNumber = 1e-3  # FEM: Y(x, 0) = perturbation a0 cos(k x)
     mesh: LayerMeshSection = Field(default_factory=LayerMeshSection)
     fem: DiscretisationSection = Field(default_factory=_layer_discretisation)
 
@@ -174,6 +174,29 @@ def figures(study, runs, folder) -> None:
     peaks.set(xlabel="gτ", ylabel="max_t Y_k / Y_k(0)", xscale="log",
               title="largest wrinkles at intermediate gτ")
     save_figure(fig, folder / "wrinkle.png")
+    shaped = [(swept, result) for (swept, result), run in zip(runs, study.runs)
+              if "shape" in result.groups and len(result.groups["shape"]["t"])]
+    if shaped:
+        _layer_figure(study, *shaped[len(shaped) // 2], folder)
+
+
+def _layer_figure(study, swept, result, folder) -> None:
+    """layer.png: the FEM layer's faces at a few times (to scale), and its midline
+    (the faces' mean) in units of the initial amplitude."""
+    shape = result.groups["shape"]
+    epsilon = result.summary.get("initial_amplitude") or 1.0
+    fig, (outline, midline) = new_figure(2)
+    for j, t in enumerate(shape["t"]):
+        line, = outline.plot(shape["top_x"][j], shape["top_y"][j], label=f"t = {t:.3g}")
+        outline.plot(shape["bottom_x"][j], shape["bottom_y"][j], color=line.get_color())
+        x = shape["top_x"][j]
+        middle = 0.5 * (shape["top_y"][j] + np.interp(x, shape["bottom_x"][j],
+                                                       shape["bottom_y"][j]))
+        midline.plot(x, middle / epsilon, color=line.get_color())
+    outline.set(xlabel="x", ylabel="y", title="the layer's faces", aspect="equal")
+    finish_legend(outline)
+    midline.set(xlabel="x", ylabel="Y(x, t) / Y_k(0)", title="midline")
+    save_figure(fig, folder / "layer.png")
 
 
 def headline(config, result: RunResult) -> tuple[str, float, None]:

@@ -2,11 +2,21 @@
 solvent) on a mesh that moves with the material (``model: fem``).
 
 Geometry: the layer 0 <= x <= L, |y - Y(x, 0)| <= a0 with the midline perturbed by
-Y(x, 0) = eps sin(k x), eps = ``wrinkle.perturbation`` a0, on a structured Gmsh mesh
+Y(x, 0) = eps cos(k x), eps = ``wrinkle.perturbation`` a0, on a structured Gmsh mesh
 (:func:`viscogrow.geometry.layer_mesh`) whose nodes then follow the material
 (:mod:`viscogrow.fem.mesh_motion`: the ALE form with the mesh velocity equal to v at
 the nodes, so the faces stay material lines). The walls x = 0, L are frictionless
 (v_x = 0, no tangential traction).
+
+Why cos(k x), k = pi n / L, and not the SI's sin(k x): a frictionless wall holds v_x = 0
+over the whole end section, so the section cannot rotate (Y' = 0) while it slides freely
+along the wall (no transverse force, Y''' = 0): a sliding clamp, whose modes are
+cos(k x). The SI's sin(k x) (Y = Y'' = 0, a hinge) is not a mode of these walls: started
+from it, the FEM layer relaxes into the cos modes it projects on (sin x on [0, pi] is
+2/pi minus the even cos modes), the fastest of which then dominates. The amplitude ODEs
+are the same for either family (only Y'' = -k^2 Y enters them,
+:mod:`viscogrow.reduced.wrinkle_derivation`), so Y_k of the FEM is compared with the
+reduced models' at the same k.
 
 The faces: the SI balances the layer against friction with the medium around it,
 sigma_yy = chi da/dt on its faces and a transverse force K = 2 chi dY/dt per unit
@@ -28,10 +38,10 @@ a = a0 e^{g t}, and the load F = -int (sigma_xx - sigma_yy) dy = -2 a (S_xx - S_
 Measured after every step (``FEMProblem.functionals``), with Y(x) the midline of the
 two faces:
 
-    Y_k = (2/L) int Y sin(k x) dx = (1/L) (int_top y sin(k x) n_y ds - int_bottom ...),
+    Y_k = (2/L) int Y cos(k x) dx = (1/L) (int_top y cos(k x) n_y ds - int_bottom ...),
     a   = |Omega| / (2 L),                  F = -(1/L) int (sigma_xx - sigma_yy) dA,
-    T_k = (2/L) int (y - Y_k sin(k x)) sigma_xx sin(k x) dA   (the bending moment's
-          sin(k x) amplitude about the midline, to first order in eps).
+    T_k = (2/L) int (y - Y_k cos(k x)) sigma_xx cos(k x) dA   (the bending moment's
+          cos(k x) amplitude about the midline, to first order in eps).
 
 ``amplitude`` is Y_k(t)/Y_k(0), Y_k(0) measured the same way on the initial mesh.
 """
@@ -49,15 +59,15 @@ SHAPE_SAMPLES = 5  # the layer's outline at t = 0, T/4, ..., T
 def _functionals(k: float, length: float) -> dict:
     import ufl
 
-    def sine(fields):
-        return ufl.sin(k * fields.x[0])
+    def mode(fields):
+        return ufl.cos(k * fields.x[0])
 
     return {
-        "midline_top": lambda f: f.x[1] * sine(f) * f.n[1] * f.ds("top"),
-        "midline_bottom": lambda f: f.x[1] * sine(f) * f.n[1] * f.ds("bottom"),
+        "midline_top": lambda f: f.x[1] * mode(f) * f.n[1] * f.ds("top"),
+        "midline_bottom": lambda f: f.x[1] * mode(f) * f.n[1] * f.ds("bottom"),
         "normal_stress_difference": lambda f: (f.sigma[0, 0] - f.sigma[1, 1]) * f.dx,
-        "moment_y": lambda f: f.x[1] * f.sigma[0, 0] * sine(f) * f.dx,
-        "moment_sine": lambda f: f.sigma[0, 0] * sine(f) ** 2 * f.dx,
+        "moment_y": lambda f: f.x[1] * f.sigma[0, 0] * mode(f) * f.dx,
+        "moment_mode": lambda f: f.sigma[0, 0] * mode(f) ** 2 * f.dx,
         "area": lambda f: 1 * f.dx,
     }
 
@@ -70,7 +80,7 @@ def midline_amplitude(mesh, facet_tags, names, k: float, length: float) -> float
 
     x, n = ufl.SpatialCoordinate(mesh), ufl.FacetNormal(mesh)
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facet_tags)
-    integrand = x[1] * ufl.sin(k * x[0]) * n[1]
+    integrand = x[1] * ufl.cos(k * x[0]) * n[1]
     return integrate(mesh, integrand * ds(names["top"]) - integrand * ds(names["bottom"])) / length
 
 
@@ -115,7 +125,7 @@ def run_layer(config, params, context: RunContext) -> RunResult:
     epsilon = section.perturbation * a0
 
     def midline(x):
-        return epsilon * np.sin(k * x)
+        return epsilon * np.cos(k * x)
 
     mesh, facet_tags, names = layer_mesh(length, 2 * a0, section.mesh.cells_along,
                                          section.mesh.cells_across, midline, comm)
@@ -175,4 +185,4 @@ def _measurements(series: dict, initial_amplitude: float, length: float) -> None
     series["thickness"] = series.pop("area") / (2 * length)
     series["load"] = -series.pop("normal_stress_difference") / length
     series["bending_moment"] = 2 / length * (series.pop("moment_y")
-                                             - amplitude * series.pop("moment_sine"))
+                                             - amplitude * series.pop("moment_mode"))
