@@ -4,13 +4,17 @@ for a thin and a thick layer. One command:
     .venv/bin/python benchmarks/bench_wrinkle_fem.py [--quick] [--ranks 2]
 
 Each layer (k a0 = 0.05 and 0.3 at k = 1, L = pi, drag chi = mu a0 k^2 tau, the reduced
-study's scaling) is swept over g tau = 0.01 ... 100 at tau = 1, each run to g t = 2.5
-with dt = 0.05/g on its own structured mesh (``viscogrow run`` under ``mpirun -n R
+study's scaling) is swept over g tau = 0.01 ... 100 at tau = 1, each run with dt = 0.05/g on its own
+structured mesh, the thick layer to g t = 2.5, the thin one to g t = 0.8 (beyond, a
+short mode, n ~ 7, seeded by the mesh and growing much faster than the imposed n = 1,
+takes over: a thin layer's fastest mode has k a ~ 1) (``viscogrow run`` under ``mpirun -n R
 --ranks-per-run 1``: the runs share the ranks). The table: per g tau, max_t Y_k/Y_k(0) of
 the FEM (over the run; ``*`` marks a run whose maximum is its last step, i.e. still
 growing, ``!`` a run that failed, with the maximum up to its failure), of the SI's
-printed ODEs and of the derived ones, and the FEM's wall time. ``--quick``: g tau = 0.1,
-1, 10 only.
+printed ODEs and of the derived ones, and the purity of the FEM's wrinkle at the end:
+the largest other cos(n x) coefficient of its midline over the n = 1 coefficient (above
+~0.1 a short mode has taken over and leaks into the n = 1 projection, so the FEM column
+is no longer the single mode's). ``--quick``: g tau = 0.1, 1, 10 only.
 """
 from __future__ import annotations
 
@@ -19,19 +23,21 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import h5py
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
-LAYERS = {"thin (k a0 = 0.05)": (0.05, 32, 2), "thick (k a0 = 0.3)": (0.3, 16, 4)}
+# a0 (= chi), cells along, cells across, g t at the end
+LAYERS = {"thin (k a0 = 0.05)": (0.05, 32, 2, 0.8), "thick (k a0 = 0.3)": (0.3, 16, 4, 2.5)}
 ENV = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
        "OMPI_MCA_rmaps_base_oversubscribe": "1"}
 
 
-def study(thickness: float, along: int, across: int, rates: list[float]) -> str:
-    ends = [2.5 / g for g in rates]
+def study(thickness: float, along: int, across: int, end: float, rates: list[float]) -> str:
+    ends = [end / g for g in rates]
     steps = [0.05 / g for g in rates]
     return (f"scene: wrinkle\nmodel: fem\nmaterial: {{mu: 1.0, tau: 1.0}}\n"
             f"growth: {{rate: 1.0}}\ntime: {{end: 2.5, dt: 0.05}}\n"
@@ -47,28 +53,42 @@ def main() -> None:
     args = parser.parse_args()
     rates = [0.1, 1.0, 10.0] if args.quick else [float(g) for g in np.logspace(-2, 2, 9)]
     folder = Path(tempfile.mkdtemp(prefix="bench_wrinkle_fem_"))
-    for name, (thickness, along, across) in LAYERS.items():
+    for name, (thickness, along, across, end) in LAYERS.items():
         path = folder / f"{thickness}.yaml"
-        path.write_text(study(thickness, along, across, rates))
+        path.write_text(study(thickness, along, across, end, rates))
         out = folder / f"out{thickness}"
         command = ["mpirun", "-n", str(args.ranks), sys.executable, "-m", "viscogrow", "run",
                    str(path), "--out", str(out), "--ranks-per-run", "1"]
+        start = time.perf_counter()
         subprocess.run(command, env={**ENV, "PYTHONPATH": str(REPO / "src")},
                        capture_output=True, text=True)
-        print(f"\n{name}, mesh {along} x {across}, dt = 0.05/g, to g t = 2.5")
+        wall = time.perf_counter() - start
+        print(f"\n{name}, mesh {along} x {across}, dt = 0.05/g, to g t = {end} "
+              f"({len(rates)} runs on {args.ranks} ranks in {wall:.0f} s)")
         print(f"{'g tau':>8} {'FEM':>12} {'printed':>10} {'derived':>12} {'g t of max':>10} "
-              f"{'wall s':>7}")
+              f"{'other modes':>11}")
         with h5py.File(out / "results.h5", "r") as h5:
             for k, g in enumerate(rates):
                 run = h5[f"runs/{k}"]
                 summary = {key: run["summary"][key][()] for key in run["summary"]}
                 mark = "!" if run.attrs.get("status") == "failed" else (
-                    "*" if summary.get("time_of_max", 0) >= 0.999 * 2.5 / g else " ")
+                    "*" if summary.get("time_of_max", 0) >= 0.999 * end / g else " ")
                 print(f"{g:8.3g} {summary.get('max_amplitude', np.nan):11.4g}{mark} "
                       f"{summary.get('max_amplitude_reduced', np.nan):10.4g} "
                       f"{summary.get('max_amplitude_derived', np.nan):12.4g} "
                       f"{g * summary.get('time_of_max', np.nan):10.3g} "
-                      f"{run.attrs.get('wall_time', np.nan):7.1f}")
+                      f"{impurity(run['shape'], np.pi):11.2g}")
+
+
+def impurity(shape, length: float) -> float:
+    """max_{n != 1} |c_n| / |c_1| of the midline's cos(n pi x / L) coefficients at the
+    last sampled time."""
+    x = np.linspace(0.0, length, 1025)
+    midline = 0.5 * (np.interp(x, shape["top_x"][-1], shape["top_y"][-1])
+                     + np.interp(x, shape["bottom_x"][-1], shape["bottom_y"][-1]))
+    coefficients = np.abs([np.trapz(midline * np.cos(n * np.pi * x / length), x)
+                           for n in range(1, 33)])
+    return float(np.max(coefficients[1:]) / coefficients[0])
 
 
 if __name__ == "__main__":

@@ -83,6 +83,25 @@ def test_wrinkle_peaks_at_intermediate_gtau(tmp_path):
     assert (out / "wrinkle.png").exists()
 
 
+def test_wrinkle_fem_follows_the_derived_not_the_printed_odes(tmp_path):
+    """The thick layer (k a0 = 0.3) at g tau = 1 to g t = 0.5 (k a = 0.49): the slender
+    theory's error is O((k a)^2 / 3) there, so the derived ODEs must agree with the FEM
+    to 2 % (measured 0.5 % on 32 x 4 cells); the printed ones, with twice the bending
+    source, are 6 % below it."""
+    out, h5 = run(tmp_path, "wrinkle-fem", "--set",
+                  "sweep={growth.rate: [1.0], time.end: [0.5], time.dt: [0.05], combine: zip}")
+    with h5:
+        series = {key: h5[f"runs/0/timeseries/{key}"][()]
+                  for key in ("amplitude", "amplitude_derived", "amplitude_reduced")}
+        assert h5["summary/mesh_quality_min"][0] > 0.5
+    fem = series["amplitude"][-1]
+    assert fem > 1.2  # it wrinkles
+    assert abs(fem / series["amplitude_derived"][-1] - 1) < 0.02
+    assert fem / series["amplitude_reduced"][-1] - 1 > 0.04
+    for name in ("wrinkle.png", "layer.png", "run0_fields.xdmf"):
+        assert (out / name).exists(), name
+
+
 def test_small_angle_beam_is_independent_of_gtau(tmp_path):
     out, h5 = run(tmp_path, "beam-small-angle")
     with h5:

@@ -52,12 +52,14 @@ def run_study(tmp_path, name: str, text: str, *settings: str, ranks: int | None 
                 {key: h5["summary"][key][()] for key in h5["summary"]})
 
 
-def exact_flat_layer(t):
-    """a = a0 e^{g t}, F = -2 a (S_xx - S_yy) and S_xx of the channel (g = tau = mu = 1)."""
+def exact_flat_layer(t, solvent_viscosity: float = 0.0):
+    """a = a0 e^{g t}, F = -2 a (S_xx - S_yy - 2 eta_s g) and S_xx of the channel
+    (g = tau = mu = 1)."""
     material = Material((MaxwellMode.from_parameters(mu=1.0, tau=1.0),))
     S_xx, S_yy = channel_excess_stress(t, 1.0, material)
     a = 0.1 * np.exp(t)
-    return {"thickness": a, "load": -2 * a * (S_xx - S_yy), "mean_S_xx": S_xx}
+    return {"thickness": a, "load": -2 * a * (S_xx - S_yy - 2 * solvent_viscosity),
+            "mean_S_xx": S_xx}
 
 
 def test_flat_layer_is_exact_but_for_the_second_order_time_error(tmp_path):
@@ -77,6 +79,15 @@ def test_flat_layer_is_exact_but_for_the_second_order_time_error(tmp_path):
     w, h = 1.0 / 8, fine["thickness"]
     np.testing.assert_allclose(fine["mesh_quality"], np.sqrt(3) * w * h / (w**2 + h**2),
                                rtol=1e-10)
+
+
+def test_the_solvent_adds_its_exact_stress_to_the_flat_layer(tmp_path):
+    """eta_s E(v) is exact for the linear v, so the load's error stays BDF2's stress error
+    (8e-5 of F without solvent at this step)."""
+    series, _ = run_study(tmp_path, "solvent",
+                          FLAT.replace("tau: 1.0}", "tau: 1.0, solvent_viscosity: 0.5}"))
+    exact = exact_flat_layer(series["t"], solvent_viscosity=0.5)["load"]
+    assert np.max(np.abs(series["load"] - exact)) / np.max(np.abs(exact)) < 1.5e-4
 
 
 def test_the_wrinkle_is_linear_in_its_initial_amplitude(tmp_path):
