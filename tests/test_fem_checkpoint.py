@@ -3,10 +3,6 @@ the numbers of an uninterrupted run (the restart reloads the exact discrete stat
 so the agreement is to round-off, far below the solver tolerance)."""
 from __future__ import annotations
 
-import signal
-import subprocess
-import sys
-import time
 
 import h5py
 import numpy as np
@@ -17,6 +13,7 @@ from viscogrow.fem import FEMProblem, Frictionless, Traction, has_checkpoint, so
 from viscogrow.geometry import channel_mesh
 from viscogrow.material import Material, MaxwellMode
 
+from conftest import kill_resume_and_rerun
 from test_results import ENV
 
 BCS = {"wall_left": Frictionless(), "wall_right": Frictionless(),
@@ -60,26 +57,7 @@ def test_sigkill_then_resume_continues_from_the_checkpoint(tmp_path):
                      "growth: {rate: 0.5}\ntime: {end: 4.0, dt: 0.005}\n"
                      "channel: {mesh: {size: 1.0}, fem: {xdmf: false, checkpoint_every: 20}}\n")
     out = tmp_path / "out"
-    command = [sys.executable, "-m", "viscogrow", "run", str(study), "--out", str(out)]
-    process = subprocess.Popen(command, env=ENV, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL)
-    checkpoint = out / "run_checkpoint.rank0-of-1.pkl"
-    deadline = time.time() + 180
-    try:
-        while time.time() < deadline and not checkpoint.exists():
-            time.sleep(0.1)
-        time.sleep(0.5)
-        assert process.poll() is None, "the run ended before it could be killed"
-    finally:
-        process.send_signal(signal.SIGKILL)
-        process.wait()
-    with h5py.File(out / "results.h5", "r") as h5:
-        assert h5.attrs["status"] == "incomplete"
-    resumed = subprocess.run(command + ["--resume"], env=ENV, capture_output=True, text=True)
-    assert resumed.returncode == 0, resumed.stderr
-    reference = subprocess.run([sys.executable, "-m", "viscogrow", "run", str(study), "--out",
-                                str(tmp_path / "reference")], env=ENV, capture_output=True)
-    assert reference.returncode == 0
+    kill_resume_and_rerun(study, out, tmp_path / "reference", ENV, timeout=180)
     with h5py.File(out / "results.h5", "r") as a, \
             h5py.File(tmp_path / "reference" / "results.h5", "r") as b:
         assert a.attrs["status"] == "complete"
@@ -87,4 +65,3 @@ def test_sigkill_then_resume_continues_from_the_checkpoint(tmp_path):
         np.testing.assert_array_equal(a["timeseries/t"][()], b["timeseries/t"][()])
         np.testing.assert_allclose(a["timeseries/sigma_xx"][()], b["timeseries/sigma_xx"][()],
                                    rtol=1e-12, atol=1e-14)
-    assert not checkpoint.exists()

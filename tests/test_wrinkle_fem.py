@@ -14,10 +14,6 @@
 """
 from __future__ import annotations
 
-import signal
-import subprocess
-import sys
-import time
 
 import h5py
 import numpy as np
@@ -26,7 +22,7 @@ import pytest
 from viscogrow.material import Material, MaxwellMode
 from viscogrow.reference import channel_excess_stress
 
-from conftest import run_cli
+from conftest import kill_resume_and_rerun, run_cli
 from test_results import ENV
 
 FLAT = ("scene: wrinkle\nmodel: fem\nmaterial: {mu: 1.0, tau: 1.0}\ngrowth: {rate: 1.0}\n"
@@ -114,24 +110,7 @@ def test_sigkill_then_resume_ends_at_the_uninterrupted_numbers(tmp_path):
     study.write_text(THICK.replace("fem: {xdmf: false}", "fem: {xdmf: false, checkpoint_every: 10}")
                      .replace("dt: 0.05", "dt: 0.005"))
     out = tmp_path / "out"
-    command = [sys.executable, "-m", "viscogrow", "run", str(study), "--out", str(out)]
-    process = subprocess.Popen(command, env=ENV, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL)
-    checkpoint = out / "run_checkpoint.rank0-of-1.pkl"
-    deadline = time.time() + 300
-    try:
-        while time.time() < deadline and not checkpoint.exists():
-            time.sleep(0.1)
-        time.sleep(1.0)
-        assert process.poll() is None, "the run ended before it could be killed"
-    finally:
-        process.send_signal(signal.SIGKILL)
-        process.wait()
-    resumed = subprocess.run(command + ["--resume"], env=ENV, capture_output=True, text=True)
-    assert resumed.returncode == 0, resumed.stderr
-    reference = subprocess.run([sys.executable, "-m", "viscogrow", "run", str(study), "--out",
-                                str(tmp_path / "reference")], env=ENV, capture_output=True)
-    assert reference.returncode == 0
+    kill_resume_and_rerun(study, out, tmp_path / "reference", ENV)
     with h5py.File(out / "results.h5", "r") as a, \
             h5py.File(tmp_path / "reference" / "results.h5", "r") as b:
         assert a.attrs["status"] == "complete"
