@@ -7,14 +7,12 @@ and what remains is the time-stepping error: the tests measure it.
 """
 from __future__ import annotations
 
-import dolfinx
 import h5py
 import numpy as np
 import pytest
 import ufl
 from dolfinx import fem
 
-from viscogrow import compat
 from viscogrow.expressions import Expression
 from viscogrow.fem import FEMProblem, Frictionless, Traction, solve_fem
 from viscogrow.geometry import channel_mesh, layer_mesh, read_msh
@@ -173,21 +171,25 @@ def test_msh_file_gives_the_same_channel(tmp_path):
     assert np.allclose(wall_stress(results[0]), wall_stress(results[1]), rtol=1e-12, atol=0)
 
 
-def test_graded_layer_mesh_names_and_grading():
-    """The layer builder names its walls and refines towards them: the smallest cells
-    touch the walls (element size wall_mesh_size = 0.05 there, mesh_size = 0.5 inside)."""
-    mesh, facet_tags, names = layer_mesh(length=4.0, thickness=1.0, mesh_size=0.5,
-                                         wall_mesh_size=0.05, grading_distance=1.0)
+def test_structured_layer_mesh_names_cells_and_midline():
+    """The layer builder names its boundaries, makes cells_along x cells_across squares
+    of two triangles (the total area 2 a0 L is kept by the midline shift, which moves
+    nodes vertically only) and shifts every node by the midline Y(x) exactly."""
+    def midline(x):
+        return 0.01 * np.cos(np.pi * x / 4.0)
+
+    flat, _, _ = layer_mesh(4.0, 1.0, 8, 3)
+    mesh, facet_tags, names = layer_mesh(4.0, 1.0, 8, 3, midline)
     assert set(names) == {"wall_left", "wall_right", "top", "bottom"}
-    tdim = mesh.topology.dim
-    cells = np.arange(mesh.topology.index_map(tdim).size_local, dtype=np.int32)
-    cell_space = compat.function_space(mesh, compat.element(mesh, "DG", 0))
-    areas = fem.assemble_vector(fem.form(ufl.TestFunction(cell_space) * ufl.dx)).array
-    dofs = np.array([cell_space.dofmap.cell_dofs(cell)[0] for cell in cells])
-    sizes = np.sqrt(2 * areas[dofs])  # leg of the right triangle of that area
-    midpoints = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)
-    near_wall = np.minimum(midpoints[:, 0], 4.0 - midpoints[:, 0]) < 0.1
-    assert sizes[near_wall].max() < 0.2 < sizes[~near_wall].max()
+    assert mesh.comm.allreduce(mesh.topology.index_map(2).size_local) == 2 * 8 * 3
+    area = mesh.comm.allreduce(fem.assemble_scalar(fem.form(
+        fem.Constant(mesh, 1.0) * ufl.dx(domain=mesh))))
+    assert area == pytest.approx(4.0, rel=1e-12)
+    x_flat, x = flat.geometry.x, mesh.geometry.x
+    order_flat = np.lexsort((x_flat[:, 1], x_flat[:, 0]))
+    order = np.lexsort((x[:, 1] - midline(x[:, 0]), x[:, 0]))
+    np.testing.assert_allclose(x[order, 1] - x_flat[order_flat, 1], midline(x[order, 0]),
+                               atol=1e-14)
 
 
 def test_continuous_supg_stresses_with_solvent(channel):

@@ -69,9 +69,10 @@ def test_flat_layer_is_exact_but_for_the_second_order_time_error(tmp_path):
         assert 1.8 < np.log2(errors[0] / errors[1]) < 2.2, (key, errors)
         extrapolated = (4 * fine[key][1::2] - coarse[key]) / 3
         assert np.max(np.abs(extrapolated - value)) / scale < 3e-6, key
-    # the flat layer does not wrinkle, and its cells only stretch: halves of w x h
+    # the flat layer does not wrinkle (its round-off does, by the wrinkle's own growth:
+    # 1e-17 -> 1e-12 of a0 = 0.1 here), and its cells only stretch: halves of w x h
     # rectangles, w = L/8, h = 2a/2, whose shape measure is sqrt(3) w h / (w^2 + h^2)
-    assert np.max(np.abs(fine["amplitude"])) < 1e-12
+    assert np.max(np.abs(fine["amplitude"])) < 1e-10
     w, h = 1.0 / 8, fine["thickness"]
     np.testing.assert_allclose(fine["mesh_quality"], np.sqrt(3) * w * h / (w**2 + h**2),
                                rtol=1e-10)
@@ -93,6 +94,32 @@ def test_the_wrinkle_is_linear_in_its_initial_amplitude(tmp_path):
     # remainder is ~ eps e^{growth} / a0 (here 1e-4 times the amplification)
     assert summary["max_amplitude"] > 1.5  # the wrinkle grows
     np.testing.assert_allclose(two["amplitude"], one["amplitude"], rtol=1e-3)
+
+
+def test_the_layer_thickens_twentyfold_without_degenerate_cells(tmp_path):
+    """g t = 3 (a grows e^3 = 20.1 times) at g tau = 0.1 with a wrinkle: a(T) is e^{g T}
+    to BDF2's error (the flat layer's 7.6e-5 at g dt = 0.0125 over g t = 1.5 is 1e-2 at
+    g dt = 0.1 over g t = 3; measured 0.9 %), and the cells, made 1.3 times wider than tall, end 15
+    times taller than wide: shape measure sqrt(3) w h/(w^2 + h^2) = 0.11 for halves of
+    rectangles, the wrinkle's shear bringing the smallest to ~0.06."""
+    _, summary = run_study(tmp_path, "twenty", THICK.replace("tau: 1.0}", "tau: 0.1}"),
+                           "time.end=3.0", "time.dt=0.1")
+    assert summary["thickness_final"] / 0.3 == pytest.approx(np.exp(3.0), rel=1.5e-2)
+    assert 0.03 < summary["mesh_quality_min"] < 0.12
+
+
+def test_thin_layer_follows_the_derived_odes(tmp_path):
+    """k a0 = 0.05 at g tau = 0.01 to g t = 0.8 (k a <= 0.11), where the thin layer grows
+    most while its imposed mode stays pure: on 64 x 4 cells the FEM is 1.0 % above the
+    derived ODEs (its own discretisation error at this rung: the 16/32/64 ladder converges
+    at order ~2 to 10.909, README), the printed ODEs are 6 % below it."""
+    thin = (THICK.replace("thickness: 0.3", "thickness: 0.05").replace("drag: 0.3", "drag: 0.05")
+            .replace("cells_along: 16, cells_across: 4", "cells_along: 64, cells_across: 4"))
+    _, summary = run_study(tmp_path, "thin", thin, "growth.rate=0.01", "time.end=80",
+                                "time.dt=2.5", "wrinkle.perturbation=1e-3")
+    fem = summary["max_amplitude"]
+    assert abs(fem / summary["max_amplitude_derived"] - 1) < 0.02
+    assert fem / summary["max_amplitude_reduced"] - 1 > 0.04
 
 
 @pytest.mark.mpi

@@ -56,7 +56,7 @@ from . import SYSTEM, amplitude_summary, reduced_solution
 SHAPE_SAMPLES = 5  # the layer's outline at t = 0, T/4, ..., T
 
 
-def _functionals(k: float, length: float) -> dict:
+def _functionals(k: float) -> dict:
     import ufl
 
     def mode(fields):
@@ -138,7 +138,7 @@ def run_layer(config, params, context: RunContext) -> RunResult:
          "bottom": SurfaceFriction(params.drag), "top": SurfaceFriction(params.drag)},
         end_time=config.time.end, dt=config.time.dt, mesh_motion="lagrangian",
         initial_velocity=lambda x: _vector(0.0 * x[0], g * x[1]),
-        functionals=_functionals(k, length), **discretisation(section.fem, context, comm))
+        functionals=_functionals(k), **discretisation(section.fem, context, comm))
     outline = _Outline(mesh, midline, a0,
                        np.linspace(0.0, config.time.end, SHAPE_SAMPLES))
     outline.record(0.0)
