@@ -135,7 +135,7 @@ def test_two_ranks_give_the_serial_numbers(tmp_path):
 def test_sigkill_then_resume_ends_at_the_uninterrupted_numbers(tmp_path):
     study = tmp_path / "long.yaml"
     study.write_text(THICK.replace("fem: {xdmf: false}", "fem: {xdmf: false, checkpoint_every: 10}")
-                     .replace("dt: 0.05", "dt: 0.005"))
+                     .replace("dt: 0.05", "dt: 0.01"))
     out = tmp_path / "out"
     kill_resume_and_rerun(study, out, tmp_path / "reference", ENV)
     with h5py.File(out / "results.h5", "r") as a, \
