@@ -15,6 +15,8 @@ CORPUS = [
      [], "material.solvent_viscosity: not used here"),
     ("mesh-in-reduced-wrinkle", "scene: wrinkle\nwrinkle: {mesh: {cells_along: 8}}\n", [],
      "wrinkle.mesh: not used here: the reduced model has no mesh"),
+    ("wavenumber-off-the-fem-modes", "scene: wrinkle\nmodel: fem\nwrinkle: {wavenumber: 1.5}\n",
+     [], "wrinkle.wavenumber: the FEM layer's modes are cos(pi n x / L)"),
     ("amplitude-in-fem-wrinkle", "scene: wrinkle\nmodel: fem\nwrinkle: {initial_amplitude: 2}\n",
      [], "wrinkle.initial_amplitude: not used here: the FEM starts from wrinkle.perturbation"),
     ("solvent-in-reduced-pore", "scene: porous\nmaterial: {eta: 1, tau: 0.1, "

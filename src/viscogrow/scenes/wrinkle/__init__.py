@@ -20,6 +20,7 @@ their Y_k(t)/Y_k(0) as ``amplitude_reduced``, ``amplitude_derived``).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import asdict
 from typing import ClassVar, Optional
 
@@ -100,10 +101,15 @@ def check(config) -> tuple[str, str] | None:
         return "time.end", (f"expected g * end <= 12, got {growth.value() * config.time.end:g}; "
                             "the maximum amplitude comes at g t ~ 2")
     try:
-        _parameters(config)
+        parameters = _parameters(config)
     except ValueError as err:
         key, _, message = str(err).partition(": ")
         return f"wrinkle.{key}", message or str(err)
+    modes = parameters.k * parameters.wall_separation / math.pi
+    if (config.model or DEFAULT_MODEL) == "fem" and abs(modes - round(modes)) > 1e-9:
+        return "wrinkle.wavenumber", (f"the FEM layer's modes are cos(pi n x / L): expected a "
+                                      f"multiple of pi/L = {math.pi / parameters.wall_separation:g}, "
+                                      f"got {parameters.k:g}")
     return None
 
 
