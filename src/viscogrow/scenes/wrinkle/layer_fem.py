@@ -56,6 +56,13 @@ from . import SYSTEM, amplitude_summary, reduced_solution
 SHAPE_SAMPLES = 5  # the layer's outline at t = 0, T/4, ..., T
 
 
+def _midline_moment(x, n, k: float):
+    """y cos(k x) n_y: over the top face minus the bottom face, L Y_k (module docstring)."""
+    import ufl
+
+    return x[1] * ufl.cos(k * x[0]) * n[1]
+
+
 def _functionals(k: float) -> dict:
     import ufl
 
@@ -63,8 +70,8 @@ def _functionals(k: float) -> dict:
         return ufl.cos(k * fields.x[0])
 
     return {
-        "midline_top": lambda f: f.x[1] * mode(f) * f.n[1] * f.ds("top"),
-        "midline_bottom": lambda f: f.x[1] * mode(f) * f.n[1] * f.ds("bottom"),
+        "midline_top": lambda f: _midline_moment(f.x, f.n, k) * f.ds("top"),
+        "midline_bottom": lambda f: _midline_moment(f.x, f.n, k) * f.ds("bottom"),
         "normal_stress_difference": lambda f: (f.sigma[0, 0] - f.sigma[1, 1]) * f.dx,
         "moment_y": lambda f: f.x[1] * f.sigma[0, 0] * mode(f) * f.dx,
         "moment_mode": lambda f: f.sigma[0, 0] * mode(f) ** 2 * f.dx,
@@ -73,14 +80,14 @@ def _functionals(k: float) -> dict:
 
 
 def midline_amplitude(mesh, facet_tags, names, k: float, length: float) -> float:
-    """Y_k of the mesh as it is (module docstring)."""
+    """Y_k of the mesh as it is (module docstring), by the same integrand as the
+    per-step ``midline_top`` and ``midline_bottom``."""
     import ufl
 
     from ...fem.measure import integrate
 
-    x, n = ufl.SpatialCoordinate(mesh), ufl.FacetNormal(mesh)
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facet_tags)
-    integrand = x[1] * ufl.cos(k * x[0]) * n[1]
+    integrand = _midline_moment(ufl.SpatialCoordinate(mesh), ufl.FacetNormal(mesh), k)
     return integrate(mesh, integrand * ds(names["top"]) - integrand * ds(names["bottom"])) / length
 
 
