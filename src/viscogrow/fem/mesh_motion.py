@@ -73,6 +73,10 @@ class LagrangianMotion:
         """The velocity at the nodes of a mixed-space array."""
         return array[self.node_dofs]
 
+    def target(self, array: np.ndarray) -> np.ndarray:
+        """The nodes' velocity that the solution ``array`` asks for: its own."""
+        return self.node_velocity(array)
+
     def place(self, node_velocity: np.ndarray, dt: float, alpha) -> float:
         """Move the nodes to x^{n+1}(u) and set w = u; returns how far they moved
         from where they were."""
@@ -103,7 +107,7 @@ class LagrangianMotion:
                                                   and moved <= 1e3 * self.tolerance * step):
                 return total
             last_moved = moved
-            residual = self.node_velocity(w.x.array) - velocity
+            residual = self.target(w.x.array) - velocity
             if last_residual is not None:
                 change = residual - last_residual
                 relaxation *= -self._dot(last_residual, change) / self._dot(change, change)
@@ -138,3 +142,90 @@ class LagrangianMotion:
 
     def restore(self, state: dict) -> None:
         self.old[:], self.older[:] = state["old"], state["older"]
+
+
+class GraphMotion(LagrangianMotion):
+    """Nodes that keep their x and slide along y (``FEMProblem.mesh_motion = "graph"``):
+    for a layer whose two faces are graphs y = f(x, t) over the x axis. The faces move
+    with the kinematic condition of a material surface,
+
+        df/dt = v_y - v_x df/dx     at the face nodes (w = (0, df/dt)),
+
+    the slope df/dx taken from the face nodes at the new level (the derivative of the
+    parabola through a node and its two neighbours; one-sided at the ends), and every
+    other node keeps its initial fraction eta of the way between the two faces at its x,
+    y = f_lower + eta (f_upper - f_lower), so w = (0, (1 - eta) w_lower + eta w_upper),
+    the faces' w interpolated linearly in x. The material then flows through the cells
+    along x (its flux (v - w).n through a face between nodes is of the order of the
+    faces' interpolation error), and the cells shear only as much as the faces tilt:
+    none of the Lagrangian mesh's crowding where the material converges. The positions
+    stay linear in the faces' (BDF placement is linear), so the fixed point of
+    LagrangianMotion serves with ``target`` in place of v at the nodes."""
+
+    def __init__(self, mesh, W, lower_facets, upper_facets, **options):
+        super().__init__(mesh, W, **options)
+        faces = [_GraphFace(mesh, facets, self.positions) for facets in (lower_facets, upper_facets)]
+        x, y = self.positions[:, 0], self.positions[:, 1]
+        lower, upper = (face.interpolate(x, face.gather(y)) for face in faces)
+        self.faces, self.fraction = faces, (y - lower) / (upper - lower)
+
+    def target(self, array: np.ndarray) -> np.ndarray:
+        v = self.node_velocity(array)
+        x, y = self.positions[:, 0], self.positions[:, 1]
+        rising = []
+        for face in self.faces:
+            face_y = face.gather(y)
+            face_v = face.gather(v[:, 0]), face.gather(v[:, 1])
+            rising.append(face.interpolate(x, face_v[1] - face_v[0] * face.slope(face_y)))
+        result = np.zeros_like(v)
+        result[:, 1] = (1 - self.fraction) * rising[0] + self.fraction * rising[1]
+        return result
+
+
+class _GraphFace:
+    """One face of a graph mesh: its nodes over all ranks, sorted by x."""
+
+    def __init__(self, mesh, facets, positions):
+        scalar = compat.function_space(mesh, compat.element(mesh, "Lagrange", 1))
+        on_face = np.isin(compat.vertex_dofs(mesh, scalar),
+                          fem.locate_dofs_topological(scalar, mesh.topology.dim - 1, facets))
+        self.comm, self.local = mesh.comm, np.flatnonzero(on_face)
+        x = np.unique(np.concatenate(self.comm.allgather(positions[self.local, 0])))
+        if len(x) < 2:
+            raise ValueError("a graph mesh's face needs two nodes at different x")
+        self.x = x
+        # each local face node's place along the face (equal x: the same node, any rank)
+        self.index = np.searchsorted(x, positions[self.local, 0])
+
+    def gather(self, values: np.ndarray) -> np.ndarray:
+        """The face's values (one per node, sorted by x) from the local ``values`` of
+        all nodes."""
+        pieces = self.comm.allgather((self.index, values[self.local]))
+        result = np.empty(len(self.x))
+        for index, piece in pieces:
+            result[index] = piece
+        return result
+
+    def slope(self, y: np.ndarray) -> np.ndarray:
+        x, slope = self.x, np.empty(len(self.x))
+        h1, h2 = x[1:-1] - x[:-2], x[2:] - x[1:-1]
+        slope[1:-1] = (h1**2 * (y[2:] - y[1:-1]) + h2**2 * (y[1:-1] - y[:-2])) / (
+            h1 * h2 * (h1 + h2))
+        slope[0] = (y[1] - y[0]) / (x[1] - x[0])
+        slope[-1] = (y[-1] - y[-2]) / (x[-1] - x[-2])
+        return slope
+
+    def interpolate(self, at: np.ndarray, values: np.ndarray) -> np.ndarray:
+        return np.interp(at, self.x, values)
+
+
+def moving_mesh(problem, W):
+    """The nodes' motion of ``problem.mesh_motion``: None for a fixed mesh."""
+    if problem.mesh_motion == "lagrangian":
+        return LagrangianMotion(problem.mesh, W)
+    if problem.mesh_motion == "graph":
+        tags = problem.facet_tags
+        lower, upper = (tags.indices[tags.values == problem.boundary_names[name]]
+                        for name in problem.graph_faces)
+        return GraphMotion(problem.mesh, W, lower, upper)
+    return None

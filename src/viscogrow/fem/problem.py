@@ -32,7 +32,7 @@ from viscogrow.material import Material
 # the discretisation's choices, for FEMProblem and for the YAML (scenes/fem_study.py)
 CHOICES = {"scheme": ("euler", "bdf2"), "linear_solver": ("mumps", "fieldsplit", "commutator"),
            "stress_family": ("DG", "CG"), "stress_formulation": ("stress", "log_conformation"),
-           "mesh_motion": ("fixed", "lagrangian")}
+           "mesh_motion": ("fixed", "lagrangian", "graph")}
 STABILISATIONS = {"DG": ("upwind", "none"), "CG": ("supg", "none")}
 
 
@@ -73,6 +73,7 @@ class FEMProblem:
     stabilisation: str = "upwind"        # DG: "upwind" | "none";  CG: "supg" | "none"
     stress_formulation: str = "stress"   # "stress" | "log_conformation" (fem.conformation)
     mesh_motion: str = "fixed"           # "fixed" | "lagrangian": nodes move with v (mesh_motion.py)
+    graph_faces: tuple[str, ...] = ()    # "graph": nodes keep x between these (lower, upper) faces
     drag: float = 0.0                    # substrate drag coefficient Gamma
     substrate_velocity: Callable[[Any, Any], Any] | None = None
     body_force: Callable[[Any, Any], Any] | None = None            # f(x, t)
@@ -105,7 +106,11 @@ class FEMProblem:
                              "three-field (S, v, p) problem is not inf-sup stable (use DG)")
         if self.stress_formulation == "log_conformation" and self.stress_family != "DG":
             raise ValueError("log_conformation needs DG stresses (nodal values)")
-        if self.mesh_motion == "lagrangian" and self.linear_solver == "commutator":
+        if self.mesh_motion == "graph" and (len(self.graph_faces) != 2 or not set(
+                self.graph_faces) <= set(self.boundary_names)):
+            raise ValueError(f"mesh_motion graph needs graph_faces: the names of the lower "
+                             f"and upper faces among {sorted(self.boundary_names)}")
+        if self.mesh_motion != "fixed" and self.linear_solver == "commutator":
             raise ValueError("linear_solver commutator is for fixed meshes (its transport "
                              "operator has no mesh velocity)")
         unknown = set(self.boundary_conditions) - set(self.boundary_names)

@@ -36,7 +36,8 @@ The loop (:meth:`TimeStepper.run`) has three seams::
 A rejected or failed attempt restores the unknowns and the mesh coordinates, and
 ``before_step`` is called again with the new dt.
 
-With ``problem.mesh_motion = "lagrangian"`` the nodes move with the material
+With ``problem.mesh_motion = "lagrangian"`` the nodes move with the material, with
+``"graph"`` along y only, the faces as material surfaces
 (:mod:`viscogrow.fem.mesh_motion`): every solve of a step is then a fixed point of
 the node positions and the velocity, the Richardson start extrapolates the positions
 with the unknowns, and each step records the cells' ``mesh_quality``.
@@ -62,7 +63,7 @@ from viscogrow.fem.diagnostics import Diagnostics
 from viscogrow.fem.fields import FieldWriter
 from viscogrow.fem.forms import TimeLevel, growing_maxwell_forms
 from viscogrow.fem.measure import integrate
-from viscogrow.fem.mesh_motion import LagrangianMotion
+from viscogrow.fem.mesh_motion import moving_mesh
 from viscogrow.fem.conformation import log_conformation_values, stress_values
 from viscogrow.fem.newton import NewtonSolver, VelocityCommutator
 from viscogrow.fem.problem import FEMProblem, FEMResult
@@ -170,7 +171,7 @@ class TimeStepper:
                                  problem.stress_degree, self.number_of_modes)
         self.w, self.w_old, self.w_older = fem.Function(W), fem.Function(W), fem.Function(W)
         self.time = TimeLevel.create(mesh)
-        self.motion = LagrangianMotion(mesh, W) if problem.mesh_motion == "lagrangian" else None
+        self.motion = moving_mesh(problem, W)
         forms = growing_maxwell_forms(problem, self.w, self.w_old, self.w_older, self.time,
                                       self.motion and self.motion.velocity)
         self.dirichlet = dirichlet_conditions(problem, W, self.time.t)
@@ -240,10 +241,10 @@ class TimeStepper:
                 self.dirichlet.update()
                 return self.solver.solve()
 
-            predicted = self.motion.node_velocity(self.w_old.x.array)
+            predicted = self.motion.target(self.w_old.x.array)
             if previous_dt is not None:
                 predicted = predicted + (dt / previous_dt) * (
-                    predicted - self.motion.node_velocity(self.w_older.x.array))
+                    predicted - self.motion.target(self.w_older.x.array))
             iterations = self.motion.follow(solve, self.w, predicted, dt, self.time.alpha)
         if not self.dirichlet.fixes_pressure:
             mean = (integrate(self.mesh, self.pressure_integral)

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict
-from typing import ClassVar, Optional
+from typing import ClassVar, Literal, Optional
 
 import numpy as np
 from pydantic import Field
@@ -43,10 +43,13 @@ MESH_MODELS = ("fem",)
 
 class LayerMeshSection(_Base):
     """``wrinkle.mesh:`` the structured layer mesh, ``cells_along`` x ``cells_across``
-    squares of two triangles (flat at first: they stretch across as the layer thickens)."""
+    squares of two triangles (flat at first: they stretch across as the layer thickens),
+    and how its nodes move: ``lagrangian`` (with the material) or ``graph`` (keeping
+    their x, the faces moving as material surfaces: :mod:`viscogrow.fem.mesh_motion`)."""
 
     cells_along: int = Field(40, ge=1)
     cells_across: int = Field(4, ge=1)
+    motion: Literal["lagrangian", "graph"] = "graph"
 
 
 def _layer_discretisation() -> DiscretisationSection:
