@@ -17,7 +17,7 @@ the largest other cos(n x) coefficient of its midline over the n = 1 coefficient
 is no longer the single mode's). ``--quick``: g tau = 0.1, 1, 10 only.
 
 Then where the slender theory fails: at g tau = 1, Y_k/Y_k(0) at g t = 0.75 (before the
-thin layer's short mode shows) for k a0 = 0.05 ... 0.5, by the FEM on two meshes (16 x 2,
+thin layer's short mode shows) for k a0 = 0.1 ... 0.8, by the FEM on two meshes (16 x 2,
 dt = 0.05 and 32 x 4, dt = 0.025: their difference estimates the coarse one's error) and
 the relative error of each reduced model against the finer FEM.
 """
@@ -37,7 +37,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 # a0 (= chi), cells along, cells across, g t at the end
 LAYERS = {"thin (k a0 = 0.05)": (0.05, 32, 2, 0.8), "thick (k a0 = 0.3)": (0.3, 16, 4, 3.0)}
-SLENDERNESS = [0.05, 0.1, 0.2, 0.3, 0.5]   # k a0 at k = 1
+SLENDERNESS = [0.1, 0.2, 0.3, 0.5, 0.8]    # k a0 at k = 1 (0.05: its short mode shows by g t = 0.75)
 SLENDERNESS_END = 0.75                      # g t
 SLENDERNESS_MESHES = {"coarse": (16, 2, 0.05), "fine": (32, 4, 0.025)}
 ENV = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",

@@ -3,9 +3,8 @@
 
 - The flat layer (perturbation 0) is the exact uniformly thickening state: v = (0, g y) is
   in the P2 space and the stresses are uniform, so the only error is BDF2's in time: of
-  order 2 (8e-5 of F at dt = 0.0125), and the Richardson extrapolation of the steps
-  0.0125 and 0.00625 leaves 2e-6 (the third-order remainder, largest in the first steps,
-  where S starts from 0 at the rate E(v)), so 3e-6 bounds it. At g tau = 1, where the
+  order 2 (8e-5 of F at dt = 0.0125; 3.5e-6 and 8.8e-7 of S_xx, the largest, at g dt =
+  0.0025 and 0.00125), below the issue's 1e-6 at the finer. At g tau = 1, where the
   channel's closed form has its removable singularity.
 - Linearity: the response to the perturbation eps is linear while eps e^{growth} << a.
 - ``mpirun -n 2`` gives the serial numbers; a run killed with SIGKILL and resumed ends at
@@ -59,23 +58,22 @@ def exact_flat_layer(t, solvent_viscosity: float = 0.0):
 
 
 def test_flat_layer_is_exact_but_for_the_second_order_time_error(tmp_path):
-    coarse, _ = run_study(tmp_path, "coarse", FLAT)
-    fine, _ = run_study(tmp_path, "fine", FLAT, "time.dt=0.00625")
+    coarse, _ = run_study(tmp_path, "coarse", FLAT, "time.dt=0.0025")
+    fine, _ = run_study(tmp_path, "fine", FLAT, "time.dt=0.00125")
     assert np.allclose(fine["t"][1::2], coarse["t"])
     exact = exact_flat_layer(coarse["t"])
     for key, value in exact.items():
         scale = np.max(np.abs(value))
         errors = [np.max(np.abs(run - value)) / scale for run in (coarse[key], fine[key][1::2])]
         assert 1.8 < np.log2(errors[0] / errors[1]) < 2.2, (key, errors)
-        extrapolated = (4 * fine[key][1::2] - coarse[key]) / 3
-        assert np.max(np.abs(extrapolated - value)) / scale < 3e-6, key
-    # the flat layer does not wrinkle (its round-off does, by the wrinkle's own growth:
-    # 1e-17 -> 1e-12 of a0 = 0.1 here), and its cells only stretch: halves of w x h
+        assert errors[1] < 1e-6, (key, errors)
+    # the flat layer does not wrinkle (the round-off of its 800 steps does, by the wrinkle's
+    # own growth: to 1.1e-10 here, 1e-9 of a0 = 0.1), and its cells only stretch: halves of w x h
     # rectangles, w = L/8, h = 2a/2, whose shape measure is sqrt(3) w h / (w^2 + h^2)
-    assert np.max(np.abs(fine["amplitude"])) < 1e-10
+    assert np.max(np.abs(fine["amplitude"])) < 1e-9
     w, h = 1.0 / 8, fine["thickness"]
     np.testing.assert_allclose(fine["mesh_quality"], np.sqrt(3) * w * h / (w**2 + h**2),
-                               rtol=1e-10)
+                               rtol=1e-9)
 
 
 def test_the_solvent_adds_its_exact_stress_to_the_flat_layer(tmp_path):
@@ -97,15 +95,31 @@ def test_the_wrinkle_is_linear_in_its_initial_amplitude(tmp_path):
 
 
 def test_the_layer_thickens_twentyfold_without_degenerate_cells(tmp_path):
-    """g t = 3 (a grows e^3 = 20.1 times) at g tau = 0.1 with a wrinkle: a(T) is e^{g T}
-    to BDF2's error (the flat layer's 7.6e-5 at g dt = 0.0125 over g t = 1.5 is 1e-2 at
-    g dt = 0.1 over g t = 3; measured 0.9 %), and the cells, made 1.3 times wider than tall, end 15
+    """g t = 3 (a grows e^3 = 20.1 times) at g tau = 1, the wrinkle growing ~5000-fold: a(T)
+    is e^{g T} to BDF2's error (the flat layer's 7.6e-5 at g dt = 0.0125 over g t = 1 is
+    ~1e-2 at g dt = 0.1 over g t = 3), and the cells, made 1.3 times wider than tall, end 15
     times taller than wide: shape measure sqrt(3) w h/(w^2 + h^2) = 0.11 for halves of
-    rectangles, the wrinkle's shear bringing the smallest to ~0.06."""
-    _, summary = run_study(tmp_path, "twenty", THICK.replace("tau: 1.0}", "tau: 0.1}"),
-                           "time.end=3.0", "time.dt=0.1")
+    rectangles, the faces' tilt bringing the smallest to ~0.08 (the Lagrangian mesh's
+    cells sheared until the run failed at g t ~ 2.3). Early on (g t = 0.5, k a <= 0.5) the
+    wrinkle is the derived ODEs' to their slender-layer error (0.5 % measured on 32 x 4)."""
+    series, summary = run_study(tmp_path, "twenty", THICK, "time.end=3.0", "time.dt=0.1")
     assert summary["thickness_final"] / 0.3 == pytest.approx(np.exp(3.0), rel=1.5e-2)
-    assert 0.03 < summary["mesh_quality_min"] < 0.12
+    assert 0.05 < summary["mesh_quality_min"] < 0.12
+    assert summary["max_amplitude"] > 1e3
+    early = np.searchsorted(series["t"], 0.5 - 1e-9)
+    assert series["amplitude"][early] == pytest.approx(series["amplitude_derived"][early],
+                                                       rel=2e-2)
+
+
+def test_graph_and_lagrangian_meshes_agree_while_the_wrinkle_is_small(tmp_path):
+    """The two mesh motions differ by the nodes' motion along x, of the order of the
+    wrinkle's slope (eps k e^{growth} ~ 1e-3 here), and solve the same equations: their
+    Y_k/Y_k(0) agree to far below the mesh's own error (1.5e-5 measured at g t = 1)."""
+    settings = ("wrinkle.perturbation=1e-4",)
+    graph, _ = run_study(tmp_path, "graph", THICK, *settings)
+    lagrangian, _ = run_study(tmp_path, "lagrangian", THICK, *settings,
+                              "wrinkle.mesh.motion=lagrangian")
+    np.testing.assert_allclose(lagrangian["amplitude"], graph["amplitude"], rtol=1e-4)
 
 
 def test_thin_layer_follows_the_derived_odes(tmp_path):
