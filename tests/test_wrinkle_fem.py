@@ -114,7 +114,7 @@ def test_the_layer_thickens_twentyfold_without_degenerate_cells(tmp_path):
 def test_graph_and_lagrangian_meshes_agree_while_the_wrinkle_is_small(tmp_path):
     """The two mesh motions differ by the nodes' motion along x, of the order of the
     wrinkle's slope (eps k e^{growth} ~ 1e-3 here), and solve the same equations: their
-    Y_k/Y_k(0) agree to far below the mesh's own error (1.5e-5 measured at g t = 1)."""
+    Y_k/Y_k(0) agree to far below the mesh's own error (1e-7 measured to g t = 1)."""
     settings = ("wrinkle.perturbation=1e-4",)
     graph, _ = run_study(tmp_path, "graph", THICK, *settings)
     lagrangian, _ = run_study(tmp_path, "lagrangian", THICK, *settings,

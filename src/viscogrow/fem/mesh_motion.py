@@ -1,4 +1,5 @@
-"""A mesh that moves with the material (``FEMProblem.mesh_motion = "lagrangian"``).
+"""A mesh that moves with the material (``FEMProblem.mesh_motion = "lagrangian"``), or
+along y only with its faces (``"graph"``, :class:`GraphMotion`).
 
 The forms (``forms.py``) are written on the current configuration; on a mesh whose
 nodes move with velocity w they are the arbitrary Lagrangian-Eulerian (ALE) form:
@@ -20,13 +21,17 @@ dt = 0.05 in a buckling layer); Aitken's dynamic relaxation (Irons & Tuck 1969, 
 partitioned fluid-structure solvers), omega_k = -omega_{k-1} r_{k-1}.(r_k - r_{k-1}) /
 |r_k - r_{k-1}|^2 with r_k = v^{n+1} - u_k, removes that slow direction. Then w = v at
 the nodes: a free surface is a material line, to the order of the time scheme, and
-(v - w) is the P2 velocity's deviation from its P1 interpolant.
+(v - w) is the P2 velocity's deviation from its P1 interpolant. A graph mesh
+(:class:`GraphMotion`) takes for u, in place of v at the nodes, the motion that keeps
+the nodes' x and its faces material: the same fixed point.
 
 The quality of the moving cells is reported as the smallest shape measure
 q = 4 sqrt(3) A / (l_1^2 + l_2^2 + l_3^2) over the cells (1 for an equilateral
 triangle, 0.87 for the halves of a square, -> 0 as a cell degenerates). Nothing
 remeshes: a geometry that stretches the cells anisotropically (a thickening layer)
-needs cells that start as flat as they end tall (``geometry.layer_mesh``).
+needs cells that start as flat as they end tall (``geometry.layer_mesh``); where the
+material converges along x (a large wrinkle) Lagrangian cells shear, graph cells only
+tilt with the faces.
 """
 from __future__ import annotations
 

@@ -10,7 +10,7 @@ coefficients that the constitutive law gives in the slender limit
 (:mod:`viscogrow.reduced.wrinkle_derivation`: half the printed bending source, and a
 (k a)^2/3 correction of the load term).
 
-Model ``fem``: the full growing-Maxwell model of the layer on a Gmsh mesh that moves
+Model ``fem``: the full growing-Maxwell model of the layer on a Gmsh mesh that follows
 with the material (:mod:`.layer_fem`), from the same ``wrinkle:`` parameters, with
 ``perturbation`` (the initial midline amplitude over a0), ``mesh`` (cells along and
 across) and ``fem`` (the discretisation, :mod:`viscogrow.scenes.fem_study`); the same

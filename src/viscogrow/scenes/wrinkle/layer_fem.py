@@ -3,9 +3,10 @@ solvent) on a mesh that moves with the material (``model: fem``).
 
 Geometry: the layer 0 <= x <= L, |y - Y(x, 0)| <= a0 with the midline perturbed by
 Y(x, 0) = eps cos(k x), eps = ``wrinkle.perturbation`` a0, on a structured Gmsh mesh
-(:func:`viscogrow.geometry.layer_mesh`) whose nodes then follow the material
-(:mod:`viscogrow.fem.mesh_motion`: the ALE form with the mesh velocity equal to v at
-the nodes, so the faces stay material lines). The walls x = 0, L are frictionless
+(:func:`viscogrow.geometry.layer_mesh`) whose nodes then follow the layer
+(:mod:`viscogrow.fem.mesh_motion`, the ALE form, ``wrinkle.mesh.motion``: ``graph``, the
+nodes keeping their x and the faces moving as material lines, or ``lagrangian``, the
+mesh velocity equal to v at the nodes). The walls x = 0, L are frictionless
 (v_x = 0, no tangential traction).
 
 Why cos(k x), k = pi n / L, and not the SI's sin(k x): a frictionless wall holds v_x = 0
