@@ -13,7 +13,8 @@ coefficients that the constitutive law gives in the slender limit
 Model ``fem``: the full growing-Maxwell model of the layer on a Gmsh mesh that follows
 the layer (:mod:`.layer_fem`), from the same ``wrinkle:`` parameters, with
 ``perturbation`` (the initial midline amplitude over a0), ``mesh`` (cells along and
-across, how the nodes move) and ``fem`` (the discretisation, :mod:`viscogrow.scenes.fem_study`); the same
+across, how the nodes move) and ``fem`` (the discretisation,
+:mod:`viscogrow.scenes.fem_study`); the same
 ``/summary`` keys, Y_k measured from the faces of the mesh, and beside them both
 reduced models at the same parameters (``max_amplitude_reduced``, ``_derived``, and
 their Y_k(t)/Y_k(0) as ``amplitude_reduced``, ``amplitude_derived``).
