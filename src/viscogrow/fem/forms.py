@@ -58,6 +58,13 @@ degree k + 2l of the stress formulation instead, i.e. as if S(Psi) were of the
 degree l of Psi: the quadrature error is then of the order of the interpolation
 error of S(Psi) in P_l, which the discretisation commits anyway
 (tests/test_conformation.py checks that the two formulations still agree).
+SUPG's delta = (4 |v|^2 / h^2 + 4 / dt^2)^(-1/2) is not a polynomial either: with FFCx's
+estimate the CG forms had 150 and 361 points per triangle (residual, Jacobian), and since
+a form's cell terms share one integral, every cell term was integrated so. The SUPG term
+is integrated at the degree it has with delta taken as constant,
+2 (k + l - 1) (:func:`supg_quadrature_degree`), and the other terms at their own: R
+vanishes at every point on the exact solution, so any rule keeps the term consistent,
+and delta only scales a term that is itself a stabilisation.
 """
 from __future__ import annotations
 
@@ -123,6 +130,12 @@ def quadrature_degree(problem: FEMProblem) -> int | None:
     if problem.stress_formulation != "log_conformation":
         return None
     return problem.velocity_degree + 2 * problem.stress_degree
+
+
+def supg_quadrature_degree(problem: FEMProblem) -> int:
+    """2 (k + l - 1): the SUPG term's degree with delta taken as constant (R and
+    v.grad T are each of degree k + l - 1; module docstring)."""
+    return 2 * (problem.velocity_degree + problem.stress_degree - 1)
 
 
 def with_quadrature_degree(form: ufl.Form, degree: int | None) -> ufl.Form:
@@ -218,7 +231,8 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
                 F += a * abs(vn_facet) / 2 * ufl.inner(ufl.jump(S), ufl.jump(T)) * dS
         elif problem.stabilisation == "supg":
             delta = 1 / ufl.sqrt(4 * ufl.dot(advecting, advecting) / h ** 2 + 4 / time.dt ** 2)
-            F += delta * ufl.inner(R, ufl.dot(ufl.grad(T), advecting)) * ufl.dx
+            F += delta * ufl.inner(R, ufl.dot(ufl.grad(T), advecting)) * ufl.dx(
+                metadata={"quadrature_degree": supg_quadrature_degree(problem)})
         for boundary, condition in boundaries:
             S_in = condition.entering_stress(x, t, i)
             F += -a * inflow * ufl.inner(S if S_in is None else S - S_in, T) * boundary.ds
