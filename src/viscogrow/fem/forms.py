@@ -48,9 +48,11 @@ derivative is taken along the nodes' paths (ALE), so v in the transport v.grad S
 the fluxes (v.n) and in SUPG becomes v - w; the upper-convected terms K S keep v.
 
 Quadrature (:func:`quadrature_degree`): with stress unknowns every integrand is a
-polynomial and FFCx's estimate of its degree is exact: with velocity degree k and
-stress degree l the largest are the upwind facet terms (v.n)[S]:[T], of degree
-k + 2l (4 for P2/DG1), the volume terms being at most k + 2l - 1. With
+polynomial: with velocity degree k and stress degree l the largest are the upwind
+facet terms (v.n)[S]:[T], of degree k + 2l (4 for P2/DG1), the volume terms being at
+most k + 2l - 1. FFCx's estimate is safe but higher (6: it gives every sub-function of
+the mixed space the mixed element's degree k); these forms keep it, as forcing k + 2l
+gains little (README, "Quadrature"). With
 log-conformation S(Psi) = mu (exp(Psi) - I) is not a polynomial and FFCx adds two
 degrees per exp, cosh, sinh, sqrt and division of its closed form: 400 and 784
 points per triangle, where degree 4 needs 6. Those forms are integrated with the
