@@ -87,13 +87,22 @@ def test_wrinkle_fem_follows_the_derived_not_the_printed_odes(tmp_path):
     """The thick layer (k a0 = 0.3) at g tau = 1 to g t = 0.5 (k a = 0.49): the slender
     theory's error is O((k a)^2 / 3) there, so the derived ODEs must agree with the FEM
     to 2 % (measured 0.5 % on 32 x 4 cells); the printed ones, with twice the bending
-    source, are 6 % below it."""
-    out, h5 = run(tmp_path, "wrinkle-fem", "--set",
-                  "sweep={growth.rate: [1.0], time.end: [0.5], time.dt: [0.05], combine: zip}")
+    source, are 6 % below it. The same study at ``--set model=reduced`` and ``derived``
+    runs the ODEs at the FEM's parameters: their maxima are the FEM run's
+    ``max_amplitude_reduced`` and ``_derived`` (the same integration)."""
+    one_run = "sweep={growth.rate: [1.0], time.end: [0.5], time.dt: [0.05], combine: zip}"
+    out, h5 = run(tmp_path, "wrinkle-fem", "--set", one_run)
     with h5:
         series = {key: h5[f"runs/0/timeseries/{key}"][()]
                   for key in ("amplitude", "amplitude_derived", "amplitude_reduced")}
         assert h5["summary/mesh_quality_min"][0] > 0.5
+        fem_summary = {key: h5[f"summary/{key}"][0]
+                       for key in ("max_amplitude_reduced", "max_amplitude_derived")}
+    for level in ("reduced", "derived"):
+        _, ode = run(tmp_path / level, "wrinkle-fem", "--set", one_run, "--set", f"model={level}")
+        with ode:
+            assert ode["summary/max_amplitude"][0] == pytest.approx(
+                fem_summary[f"max_amplitude_{level}"], rel=1e-12)
     fem = series["amplitude"][-1]
     assert fem > 1.2  # it wrinkles
     assert abs(fem / series["amplitude_derived"][-1] - 1) < 0.02

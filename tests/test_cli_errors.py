@@ -13,8 +13,6 @@ CORPUS = [
      "material.solvent_viscosity: not used here: the beam's q-evolution"),
     ("solvent-in-wrinkle", "scene: wrinkle\nmaterial: {mu: 1, tau: 1, solvent_viscosity: 0.5}\n",
      [], "material.solvent_viscosity: not used here"),
-    ("mesh-in-reduced-wrinkle", "scene: wrinkle\nwrinkle: {mesh: {cells_along: 8}}\n", [],
-     "wrinkle.mesh: not used here: the reduced model has no mesh"),
     ("wavenumber-off-the-fem-modes", "scene: wrinkle\nmodel: fem\nwrinkle: {wavenumber: 1.5}\n",
      [], "wrinkle.wavenumber: the FEM layer's modes are cos(pi n x / L)"),
     ("amplitude-in-fem-wrinkle", "scene: wrinkle\nmodel: fem\nwrinkle: {initial_amplitude: 2}\n",

@@ -206,3 +206,31 @@ def test_continuous_supg_stresses_with_solvent(channel):
     discontinuous = solve_channel(channel, 0.5 / TAU, end_time=0.5 * TAU, dt=0.05 * TAU,
                                   material=material)
     assert np.allclose(wall_stress(continuous), wall_stress(discontinuous), rtol=1e-9, atol=0)
+
+
+def test_a_failed_newton_reports_its_own_residual_history(channel):
+    """After solves that converged, a solve stopped after one iteration reports two norms
+    of |F|: its initial residual and one iterate, not the earlier solves' history."""
+    from petsc4py import PETSc
+
+    from viscogrow.fem.stepping import TimeStepper
+
+    mesh, facet_tags, names = channel
+    problem = FEMProblem(mesh, facet_tags, names,
+                         Material((MaxwellMode.from_parameters(mu=MU, tau=TAU),)),
+                         Expression.parse("0.5"), CHANNEL_BCS, end_time=1.0, dt=0.1)
+    stepper = TimeStepper(problem)
+    try:
+        assert stepper.step() and stepper.step()
+        solver = stepper.solver
+        solver.snes.setTolerances(rtol=1e-30, atol=1e-300, stol=1e-300, max_it=1)
+        solver.x.array[:] *= 1.5  # far from the solution: one iteration cannot converge it
+        with pytest.raises(PETSc.Error) as error:
+            solver.solve()
+        message = solver.failure(error.value)
+        assert "DIVERGED_MAX_IT after 1 iterations" in message, message
+        history = message.split("|F| history ")[1].rstrip(")").split()
+        assert len(history) == 2, message
+        assert float(history[1]) == pytest.approx(solver.snes.getFunctionNorm(), rel=0.05)
+    finally:
+        stepper.solver.destroy()

@@ -181,7 +181,8 @@ class NewtonSolver:
         self.snes.setFunction(self._assemble_residual, self.b)
         self.snes.setJacobian(self._assemble_jacobian, self.A, self.P)
         self.snes.setFromOptions()
-        self.snes.setConvergenceHistory(length=max_iterations + 1)  # |F| per iteration, for failure()
+        # |F| per iteration of the last solve, for failure() (reset: not the earlier solves')
+        self.snes.setConvergenceHistory(length=max_iterations + 1, reset=True)
         self.commutator = commutator
         self.velocity_pc_ready = commutator is None
         if commutator is not None:

@@ -61,7 +61,9 @@ class Section(_Base):
     """``wrinkle:`` section; unset keys take the defaults of
     :class:`viscogrow.reduced.wrinkle.WrinkleParameters` (recorded in results.h5).
     ``perturbation``, ``mesh`` and ``fem`` are the FEM's: the initial midline amplitude
-    eps / a0, the mesh, the discretisation (``fem.drag``: a substrate drag, 0)."""
+    eps / a0, the mesh, the discretisation (``fem.drag``: a substrate drag, 0); the ODE
+    levels, linear in the amplitude, accept and do not need them, so that one study runs
+    at every level (``--set model=reduced``)."""
 
     thickness: Optional[PositiveNumber] = None  # a(0), half-thickness of the layer
     wall_separation: Optional[PositiveNumber] = None  # L
@@ -76,8 +78,6 @@ class Section(_Base):
 
     REDUCED_ONLY: ClassVar = {"wrinkle.initial_amplitude": "the FEM starts from "
                               "wrinkle.perturbation times the thickness"}
-    FEM_ONLY: ClassVar = {f"wrinkle.{key}": "the reduced model has no mesh"
-                          for key in ("perturbation", "mesh", "fem")}
 
 
 def _parameters(config):
@@ -91,9 +91,10 @@ def check(config) -> tuple[str, str] | None:
     if (config.model or DEFAULT_MODEL) == "fem":
         unused = unused_key(config, Section.REDUCED_ONLY)
     else:
+        # perturbation, mesh and fem stay allowed: the levels share one study, so that
+        # --set model=reduced runs a FEM study's ODEs (amplitudes in units of Y_k(0))
         unused = unused_key(config, {"material.solvent_viscosity":
-                                     "the wrinkle's m- and Y-equations have Maxwell modes only",
-                                     **Section.FEM_ONLY})
+                                     "the wrinkle's m- and Y-equations have Maxwell modes only"})
     if unused:
         return unused
     growth = config.growth.expression
