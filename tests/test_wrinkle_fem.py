@@ -160,3 +160,34 @@ def test_sigkill_then_resume_ends_at_the_uninterrupted_numbers(tmp_path):
         for key in ("amplitude", "thickness", "load", "mesh_quality"):
             np.testing.assert_allclose(a[f"timeseries/{key}"][()], b[f"timeseries/{key}"][()],
                                        rtol=1e-12, atol=1e-14, err_msg=key)
+
+
+def test_ring_mesh_is_structured_round_and_shifts_its_rim_exactly():
+    """The ring builder (``geometry.ring_mesh``, for ``benchmarks/bench_ring.py``): 2 x
+    around x across triangles, the core's nodes on r = R0 and the rim's on r = R0 + h +
+    dr(theta) exactly, and the area that of the inscribed polygons, (n/2) sin(2 pi/n)
+    (R_out^2 - R0^2) for n = cells_around (the radial shift moves the rim's nodes only
+    along their rays, which at this dr keeps the area to 1e-5)."""
+    from mpi4py import MPI
+
+    import ufl
+    from dolfinx import fem
+
+    from viscogrow.geometry import ring_mesh
+
+    def rim(theta):
+        return 1e-3 * np.cos(8 * theta)
+
+    around, across = 32, 2
+    mesh, facet_tags, names = ring_mesh(1.0, 0.3, around, across, rim, MPI.COMM_SELF)
+    assert set(names) == {"inner", "outer"}
+    assert mesh.topology.index_map(2).size_local == 2 * around * across
+    x = mesh.geometry.x
+    r, theta = np.hypot(x[:, 0], x[:, 1]), np.arctan2(x[:, 1], x[:, 0])
+    on_rim = r > 1.3 - 2e-3
+    assert np.count_nonzero(np.abs(r - 1.0) < 1e-12) == around
+    assert np.count_nonzero(on_rim) == around
+    np.testing.assert_allclose(r[on_rim], 1.3 + rim(theta[on_rim]), atol=1e-12)
+    area = fem.assemble_scalar(fem.form(fem.Constant(mesh, 1.0) * ufl.dx(domain=mesh)))
+    polygon = around / 2 * np.sin(2 * np.pi / around) * (1.3**2 - 1.0)
+    assert area == pytest.approx(polygon, rel=1e-5)

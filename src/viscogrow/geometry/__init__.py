@@ -1,6 +1,7 @@
 """Gmsh geometries. Each builder returns ``(mesh, facet_tags, names)`` with
 ``names`` mapping every boundary's physical-group name to its facet tag:
 :mod:`.rectangles` (the channel, the layer), :mod:`.grains` (a channel with grains),
+:mod:`.ring` (a growing ring on a core),
 :mod:`.gmsh_io` (a ``.msh`` file); :mod:`.packing` places grains (NumPy only).
 Nothing here imports the solver (``viscogrow.fem``).
 
@@ -9,7 +10,8 @@ stays free of MPI and Gmsh for a study's validation.
 """
 import importlib
 
-_BUILDERS = {"channel_mesh": "rectangles", "layer_mesh": "rectangles", "read_msh": "gmsh_io"}
+_BUILDERS = {"channel_mesh": "rectangles", "layer_mesh": "rectangles", "ring_mesh": "ring",
+             "read_msh": "gmsh_io"}
 
 
 def __getattr__(name):
