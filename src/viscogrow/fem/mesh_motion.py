@@ -179,9 +179,8 @@ class GraphMotion(LagrangianMotion):
         x, y = self.positions[:, 0], self.positions[:, 1]
         rising = []
         for face in self.faces:
-            face_y = face.gather(y)
-            face_v = face.gather(v[:, 0]), face.gather(v[:, 1])
-            rising.append(face.interpolate(x, face_v[1] - face_v[0] * face.slope(face_y)))
+            face_y, face_vx, face_vy = face.gather(np.column_stack((y, v))).T
+            rising.append(face.interpolate(x, face_vy - face_vx * face.slope(face_y)))
         result = np.zeros_like(v)
         result[:, 1] = (1 - self.fraction) * rising[0] + self.fraction * rising[1]
         return result
@@ -203,10 +202,10 @@ class _GraphFace:
         self.index = np.searchsorted(x, positions[self.local, 0])
 
     def gather(self, values: np.ndarray) -> np.ndarray:
-        """The face's values (one per node, sorted by x) from the local ``values`` of
-        all nodes."""
+        """The face's values (one row per node, sorted by x) from the local ``values``
+        (rows) of all nodes: one exchange for all the columns."""
         pieces = self.comm.allgather((self.index, values[self.local]))
-        result = np.empty(len(self.x))
+        result = np.empty((len(self.x),) + values.shape[1:])
         for index, piece in pieces:
             result[index] = piece
         return result

@@ -72,7 +72,7 @@ class FEMProblem:
     stress_family: str = "DG"            # "DG" (upwind fluxes) | "CG" (SUPG)
     stabilisation: str = "upwind"        # DG: "upwind" | "none";  CG: "supg" | "none"
     stress_formulation: str = "stress"   # "stress" | "log_conformation" (fem.conformation)
-    mesh_motion: str = "fixed"           # "fixed" | "lagrangian": nodes move with v (mesh_motion.py)
+    mesh_motion: str = "fixed"           # "fixed" | "lagrangian" | "graph" (mesh_motion.py)
     graph_faces: tuple[str, ...] = ()    # "graph": nodes keep x between these (lower, upper) faces
     drag: float = 0.0                    # substrate drag coefficient Gamma
     substrate_velocity: Callable[[Any, Any], Any] | None = None

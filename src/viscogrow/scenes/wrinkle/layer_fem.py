@@ -144,7 +144,8 @@ def run_layer(config, params, context: RunContext) -> RunResult:
         mesh, facet_tags, names, config.material.to_material(), config.growth.expression,
         {"wall_left": Frictionless(), "wall_right": Frictionless(),
          "bottom": SurfaceFriction(params.drag), "top": SurfaceFriction(params.drag)},
-        end_time=config.time.end, dt=config.time.dt, mesh_motion=section.mesh.motion, graph_faces=("bottom", "top"),
+        end_time=config.time.end, dt=config.time.dt,
+        mesh_motion=section.mesh.motion, graph_faces=("bottom", "top"),
         initial_velocity=lambda x: _vector(0.0 * x[0], g * x[1]),
         functionals=_functionals(k), **discretisation(section.fem, context, comm))
     outline = _Outline(mesh, midline, a0,
