@@ -9,6 +9,13 @@ of 0.1 (scene ``cylinder``'s solver, :func:`viscogrow.scenes.cylinder.benchmark.
 to ``--weissenberg`` or to where its branch ends. The table has one row per Wi and one
 column per mesh; below it, per mesh: dofs, the largest Wi reached, wall time and
 Newton iterations. ``--quick`` runs the two coarsest meshes to Wi = 0.6.
+
+``--stabilisation`` prints the stabilisation table instead: on the meshes ``--meshes``
+(indices, default the three coarsest),
+each method (stress or log-conformation unknowns, DG/upwind or CG/SUPG stresses, with
+or without DEVSS-G) continued to ``--weissenberg`` or its end: the largest Wi reached,
+K at Wi = 0.6 and 0.9, wall time, Newton iterations and the time per Newton iteration
+(one assembly and one MUMPS solve: the cost of a solve).
 """
 from __future__ import annotations
 
@@ -25,6 +32,35 @@ from viscogrow.reference import CONFINED_CYLINDER_DRAG  # noqa: E402
 from viscogrow.scenes.cylinder.benchmark import CylinderParameters, solve_cylinder  # noqa: E402
 
 MESHES = [(0.5, 0.1, 0.2), (0.25, 0.05, 0.1), (0.25, 0.025, 0.05), (0.125, 0.025, 0.05)]
+# (name, CylinderParameters options) of the stabilisation table
+METHODS = [
+    ("DG stress", {}),
+    ("DG stress + DEVSS-G", {"devss": True}),
+    ("DG log-conformation", {"stress_formulation": "log_conformation"}),
+    ("DG log-conformation + DEVSS-G", {"stress_formulation": "log_conformation", "devss": True}),
+    ("CG/SUPG stress", {"stress_family": "CG"}),
+    ("CG/SUPG stress + DEVSS-G", {"stress_family": "CG", "devss": True}),
+]
+
+
+def stabilisation_table(meshes, end: float, methods) -> None:
+    print(f"continued to Wi = {end:g} in steps of 0.1 (ends located to 0.0125)")
+    print("| method | mesh | dofs | largest Wi | K(0.6) | K(0.9) | wall [s] | Newton its | "
+          "s per Newton it |")
+    print("|---" * 9 + "|")
+    for name, options in methods:
+        for size, cylinder, wake in meshes:
+            start = time.perf_counter()
+            branch = solve_cylinder(CylinderParameters(
+                mesh_size=size, cylinder_mesh_size=cylinder, wake_mesh_size=wake,
+                weissenberg=end, **options))
+            wall = time.perf_counter() - start
+            drag = dict(zip(np.round(branch.weissenberg, 6), branch.drag_coefficient))
+            newton = int(branch.newton_iterations.sum())
+            cells = [f"{drag[wi]:.3f}" if wi in drag else "-" for wi in (0.6, 0.9)]
+            print(f"| {name} | {size:g} / {cylinder:g} / {wake:g} | {branch.dofs} | "
+                  f"{branch.weissenberg[-1]:.4g} | {cells[0]} | {cells[1]} | {wall:.0f} | "
+                  f"{newton} | {wall / max(newton, 1):.2f} |", flush=True)
 
 
 def main() -> None:
@@ -32,7 +68,17 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--formulation", default="stress", choices=("stress", "log_conformation"))
     parser.add_argument("--weissenberg", type=float, default=0.9)
+    parser.add_argument("--stabilisation", action="store_true")
+    parser.add_argument("--meshes", default="0,1,2", help="indices into the meshes")
+    parser.add_argument("--methods", default=None,
+                        help="comma-separated indices into the stabilisation methods")
     args = parser.parse_args()
+    if args.stabilisation:
+        methods = (METHODS if args.methods is None
+                   else [METHODS[int(k)] for k in args.methods.split(",")])
+        stabilisation_table([MESHES[int(k)] for k in args.meshes.split(",")], args.weissenberg,
+                            methods)
+        return
     meshes = MESHES[:2] if args.quick else MESHES
     end = 0.6 if args.quick else args.weissenberg
     branches, costs = [], []

@@ -38,6 +38,20 @@ Momentum and growth, with sigma = sum_i S_i + eta_s E(v) - p I:
     F_v = int sigma : grad w_v + Gamma (v - v_s).w_v - f.w_v dx + boundary terms
     F_p = -int (div v - g) q dx
 
+DEVSS-G (``problem.devss``; Liu, Bornside, Armstrong & Brown 1998, with DG stresses
+Fan, Tanner & Phan-Thien 1999): a continuous projection G of grad v is a further
+unknown (``spaces.py``), the constitutive equations see G in place of L (in K and in
+E), and the momentum equation gains an elliptic term that vanishes with the
+projection error,
+
+    F_G = int (G - grad v) : H dx
+    F_v += int alpha (E(v) - E_G) : grad w_v dx,   E_G = G + G^T - 2g/D I,
+
+with alpha the polymers' effective viscosity sum_i c_i/(a_i alpha_0/dt + b_i) (eta_p for a
+steady state): in the viscous limit S = eta_p E_G and the momentum equation is the
+Stokes problem in v again, whatever the stress space. The terms are consistent (G = grad v
+on the exact solution) and the Cauchy stress sigma keeps E(v).
+
 The boundary terms (a Navier slip's int xi v.w_v ds, prescribed tractions' -int h.w_v ds)
 and the entering stress S_in belong to the boundary conditions (``boundary.py``), which
 also give their strong parts. Every parameter is a ``fem.Constant`` so one compiled
@@ -79,7 +93,8 @@ from petsc4py import PETSc
 from viscogrow.fem.boundary import Boundary
 from viscogrow.fem.conformation import stress_of_log_conformation
 from viscogrow.fem.problem import FEMProblem
-from viscogrow.fem.spaces import PRESSURE, VELOCITY, as_symmetric_tensor, stress_index
+from viscogrow.fem.spaces import (PRESSURE, VELOCITY, as_full_tensor, as_symmetric_tensor,
+                                  stress_index, velocity_gradient_index)
 
 
 def _constant(mesh, value: float) -> fem.Constant:
@@ -149,9 +164,9 @@ def with_quadrature_degree(form: ufl.Form, degree: int | None) -> ufl.Form:
                      for integral in form.integrals()])
 
 
-def growth_corrected_strain_rate(v, g, dim: int):
-    """E(v) = L + L^T - 2g/D I."""
-    L = ufl.grad(v)
+def growth_corrected_strain_rate(v, g, dim: int, L=None):
+    """E(v) = L + L^T - 2g/D I, L = grad v unless given (DEVSS-G's G)."""
+    L = ufl.grad(v) if L is None else L
     return L + L.T - 2 * g / dim * ufl.Identity(dim)
 
 
@@ -165,10 +180,10 @@ def mode_stress(problem: FEMProblem, mode, constants: "ModeConstants", unknowns)
     return as_symmetric_tensor(unknowns)
 
 
-def upper_convected_transport(S, v, g, dim: int, advecting=None):
-    """u.grad S - K S - S K^T with K = L - g/D I, u = ``advecting`` (default v)."""
-    K = ufl.grad(v) - g / dim * ufl.Identity(dim)
-    return ufl.dot(ufl.grad(S), v if advecting is None else advecting) - K * S - S * K.T
+def upper_convected_transport(S, L, g, dim: int, advecting):
+    """u.grad S - K S - S K^T with K = L - g/D I, L the velocity gradient, u = ``advecting``."""
+    K = L - g / dim * ufl.Identity(dim)
+    return ufl.dot(ufl.grad(S), advecting) - K * S - S * K.T
 
 
 @dataclass
@@ -204,6 +219,14 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
     w_v, q = tests[VELOCITY], tests[PRESSURE]
     g = growth_rate_ufl(problem, x, t)
     strain_rate = growth_corrected_strain_rate(v, g, dim)
+    number_of_modes = len(problem.material.modes)
+    if problem.devss:  # the constitutive equations see G instead of grad v
+        G = as_full_tensor(fields[velocity_gradient_index(number_of_modes)])
+        H = as_full_tensor(tests[velocity_gradient_index(number_of_modes)])
+        constitutive_gradient = G
+    else:
+        constitutive_gradient = ufl.grad(v)
+    constitutive_strain_rate = growth_corrected_strain_rate(v, g, dim, constitutive_gradient)
     advecting = v if mesh_velocity is None else v - mesh_velocity
     vn = ufl.dot(advecting, n)
     vn_facet = ufl.dot(advecting("+"), n("+"))
@@ -222,8 +245,8 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
         S_old = mode_stress(problem, mode, constants, ufl.split(w_old)[k])
         S_older = mode_stress(problem, mode, constants, ufl.split(w_older)[k])
         dS_dt = (time.alpha[0] * S + time.alpha[1] * S_old + time.alpha[2] * S_older) / time.dt
-        R = a * (dS_dt + upper_convected_transport(S, v, g, dim, advecting)) + b * S \
-            - c * strain_rate
+        R = a * (dS_dt + upper_convected_transport(S, constitutive_gradient, g, dim, advecting)) \
+            + b * S - c * constitutive_strain_rate
         if problem.stress_source is not None:
             R = R - problem.stress_source(x, t, i)
         F += ufl.inner(R, T) * ufl.dx
@@ -254,6 +277,10 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
         F += -ufl.dot(problem.body_force(x, t), w_v) * ufl.dx
     for boundary, condition in boundaries:
         F += condition.momentum_terms(v, w_v, boundary)
+    if problem.devss:
+        alpha = effective_viscosity(0, modes, time)
+        F += alpha * ufl.inner(strain_rate - constitutive_strain_rate, ufl.grad(w_v)) * ufl.dx
+        F += ufl.inner(G - ufl.grad(v), H) * ufl.dx
 
     degree = quadrature_degree(problem)
     F = with_quadrature_degree(F, degree)

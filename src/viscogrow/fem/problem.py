@@ -72,6 +72,7 @@ class FEMProblem:
     stress_family: str = "DG"            # "DG" (upwind fluxes) | "CG" (SUPG)
     stabilisation: str = "upwind"        # DG: "upwind" | "none";  CG: "supg" | "none"
     stress_formulation: str = "stress"   # "stress" | "log_conformation" (fem.conformation)
+    devss: bool = False                  # DEVSS-G: a projected velocity gradient (forms.py)
     mesh_motion: str = "fixed"           # "fixed" | "lagrangian" | "graph" (mesh_motion.py)
     graph_faces: tuple[str, ...] = ()    # "graph": nodes keep x between these (lower, upper) faces
     drag: float = 0.0                    # substrate drag coefficient Gamma
@@ -110,6 +111,9 @@ class FEMProblem:
                 self.graph_faces) <= set(self.boundary_names)):
             raise ValueError(f"mesh_motion graph needs graph_faces: the names of the lower "
                              f"and upper faces among {sorted(self.boundary_names)}")
+        if self.devss and self.linear_solver != "mumps":
+            raise ValueError("devss needs linear_solver mumps (the field splits have no "
+                             "block for the projected velocity gradient)")
         if self.mesh_motion != "fixed" and self.linear_solver == "commutator":
             raise ValueError("linear_solver commutator is for fixed meshes (its transport "
                              "operator has no mesh velocity)")

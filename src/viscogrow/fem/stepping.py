@@ -67,7 +67,8 @@ from viscogrow.fem.mesh_motion import moving_mesh
 from viscogrow.fem.conformation import log_conformation_values, stress_values
 from viscogrow.fem.newton import NewtonSolver, VelocityCommutator
 from viscogrow.fem.problem import FEMProblem, FEMResult
-from viscogrow.fem.spaces import PRESSURE, VELOCITY, mixed_space, stress_index
+from viscogrow.fem.spaces import (PRESSURE, VELOCITY, mixed_space, stress_index,
+                                  velocity_gradient_index)
 
 
 def _log_conformation_moduli(problem: FEMProblem) -> list[float | None] | None:
@@ -86,7 +87,14 @@ def _assign_initial_state(problem: FEMProblem, W, w: fem.Function) -> None:
     moduli = _log_conformation_moduli(problem)
     pieces = []
     if problem.initial_velocity is not None:
-        pieces.append((VELOCITY, problem.initial_velocity(x), None))
+        velocity = problem.initial_velocity(x)
+        pieces.append((VELOCITY, velocity, None))
+        if problem.devss:  # G = grad v: Newton starts on the projection
+            gradient = ufl.grad(velocity)
+            dim = problem.mesh.geometry.dim
+            pieces.append((velocity_gradient_index(len(problem.material.modes)),
+                           ufl.as_vector([gradient[i, j] for i in range(dim)
+                                          for j in range(dim)]), None))
     if problem.initial_stress is not None:
         pieces += [(stress_index(i), problem.initial_stress(x, i), moduli and moduli[i])
                    for i in range(len(problem.material.modes))]
@@ -168,7 +176,7 @@ class TimeStepper:
         mesh = self.mesh = problem.mesh
         self.number_of_modes = len(problem.material.modes)
         W = self.W = mixed_space(mesh, problem.velocity_degree, problem.stress_family,
-                                 problem.stress_degree, self.number_of_modes)
+                                 problem.stress_degree, self.number_of_modes, problem.devss)
         self.w, self.w_old, self.w_older = fem.Function(W), fem.Function(W), fem.Function(W)
         self.time = TimeLevel.create(mesh)
         self.motion = moving_mesh(problem, W)

@@ -63,6 +63,8 @@ class CylinderParameters:
     wake_mesh_size: float = 0.1
     wake_length: float = 10.0
     stress_formulation: str = "stress"
+    stress_family: str = "DG"         # "DG" (upwind fluxes) | "CG" (SUPG)
+    devss: bool = False               # DEVSS-G (viscogrow.fem.forms)
     wake_points: int = 201
     steady_time: float = 1e8          # in units of tau (1 at Wi = 0)
 
@@ -101,6 +103,8 @@ def cylinder_problem(params: CylinderParameters, mesh, facet_tags, names, relaxa
         relaxation_time=relaxation_time, solvent_viscosity=params.solvent_viscosity,
         growth_rate=0.0, steady_time=params.steady_time * growth_time_scale(0.0, relaxation_time),
         max_step_cuts=0, stress_formulation=params.stress_formulation,
+        stress_family=params.stress_family,
+        stabilisation="upwind" if params.stress_family == "DG" else "supg", devss=params.devss,
         initial_velocity=None if velocity is None else (lambda x: velocity),
         initial_stress=None if stress is None else (lambda x, i: stress))
 

@@ -10,6 +10,7 @@ from ...fem.problem import CHOICES
 from ...schema import PositiveNumber, Section as _Base, unused_key
 
 StressFormulation = Literal[CHOICES["stress_formulation"]]
+StressFamily = Literal[CHOICES["stress_family"]]
 
 
 class MeshSection(_Base):
@@ -24,10 +25,14 @@ class MeshSection(_Base):
 
 
 class FEMSection(_Base):
-    """``cylinder.fem:`` ``stress_formulation`` (``stress`` or ``log_conformation``) and
-    ``xdmf`` (write the last converged fields)."""
+    """``cylinder.fem:`` ``stress_formulation`` (``stress`` or ``log_conformation``),
+    ``stress_family`` (``DG``, upwind fluxes, or ``CG``, SUPG; CG needs DG's stress
+    formulation), ``devss`` (DEVSS-G: a projected velocity gradient in the constitutive
+    equation, :mod:`viscogrow.fem.forms`) and ``xdmf`` (write the last converged fields)."""
 
     stress_formulation: StressFormulation = "stress"
+    stress_family: StressFamily = "DG"
+    devss: bool = False
     xdmf: bool = False
 
 
@@ -71,6 +76,12 @@ def check(config) -> tuple[str, str] | None:
                                    f"got {section.radius:g}")
     if not (section.upstream > section.radius and section.downstream > section.radius):
         return "cylinder.upstream", "expected upstream and downstream > radius"
+    if section.fem.stress_family == "CG" and not material.solvent_viscosity > 0:
+        return "material.solvent_viscosity", ("expected > 0 with CG stresses (the three-field "
+                                               "problem is not inf-sup stable without it)")
+    if section.fem.stress_family == "CG" and section.fem.stress_formulation != "stress":
+        return "cylinder.fem.stress_formulation", ("expected stress with CG stresses "
+                                                   "(log_conformation needs DG)")
     if section.continuation_retries < 0:
         return "cylinder.continuation_retries", "expected an integer >= 0"
     if section.wake_points < 2:
