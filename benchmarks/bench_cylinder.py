@@ -1,14 +1,16 @@
 """The confined-cylinder benchmark (issue 12): K(Wi) on a ladder of meshes beside the
 published values, the end of each branch and its cost. One command:
 
-    .venv/bin/python benchmarks/bench_cylinder.py [--quick] [--formulation log_conformation]
-                                                  [--weissenberg 0.9]
+    .venv/bin/python benchmarks/bench_cylinder.py [--quick] [--method K] [--weissenberg 0.9]
+    .venv/bin/python benchmarks/bench_cylinder.py --stabilisation [--meshes 0,1,2]
+                                                  [--methods 0,1] [--weissenberg 2]
 
 Each mesh (channel / cylinder / wake element sizes) is continued from Wi = 0 in steps
 of 0.1 (scene ``cylinder``'s solver, :func:`viscogrow.scenes.cylinder.benchmark.solve_cylinder`)
 to ``--weissenberg`` or to where its branch ends. The table has one row per Wi and one
 column per mesh; below it, per mesh: dofs, the largest Wi reached, wall time and
-Newton iterations. ``--quick`` runs the two coarsest meshes to Wi = 0.6.
+Newton iterations. ``--quick`` runs the two coarsest meshes to Wi = 0.6. ``--method``: an
+index into :data:`METHODS` (default 1, DEVSS-G with DG stresses: the scene's default).
 
 ``--stabilisation`` prints the stabilisation table instead: on the meshes ``--meshes``
 (indices, default the three coarsest),
@@ -34,11 +36,11 @@ from viscogrow.scenes.cylinder.benchmark import CylinderParameters, solve_cylind
 MESHES = [(0.5, 0.1, 0.2), (0.25, 0.05, 0.1), (0.25, 0.025, 0.05), (0.125, 0.025, 0.05)]
 # (name, CylinderParameters options) of the stabilisation table
 METHODS = [
-    ("DG stress", {}),
+    ("DG stress", {"devss": False}),
     ("DG stress + DEVSS-G", {"devss": True}),
-    ("DG log-conformation", {"stress_formulation": "log_conformation"}),
+    ("DG log-conformation", {"stress_formulation": "log_conformation", "devss": False}),
     ("DG log-conformation + DEVSS-G", {"stress_formulation": "log_conformation", "devss": True}),
-    ("CG/SUPG stress", {"stress_family": "CG"}),
+    ("CG/SUPG stress", {"stress_family": "CG", "devss": False}),
     ("CG/SUPG stress + DEVSS-G", {"stress_family": "CG", "devss": True}),
 ]
 
@@ -48,6 +50,7 @@ def stabilisation_table(meshes, end: float, methods) -> None:
     print("| method | mesh | dofs | largest Wi | K(0.6) | K(0.9) | wall [s] | Newton its | "
           "s per Newton it |")
     print("|---" * 9 + "|")
+    branches = {}
     for name, options in methods:
         for size, cylinder, wake in meshes:
             start = time.perf_counter()
@@ -61,12 +64,28 @@ def stabilisation_table(meshes, end: float, methods) -> None:
             print(f"| {name} | {size:g} / {cylinder:g} / {wake:g} | {branch.dofs} | "
                   f"{branch.weissenberg[-1]:.4g} | {cells[0]} | {cells[1]} | {wall:.0f} | "
                   f"{newton} | {wall / max(newton, 1):.2f} |", flush=True)
+            branches[name, size, cylinder, wake] = drag
+    for name, _ in methods:
+        print(f"\nK(Wi), {name}")
+        drag_table(meshes, [branches[(name, *mesh)] for mesh in meshes])
+
+
+def drag_table(meshes, branches) -> None:
+    """K per Wi (rows: the 0.1 grid and the published Wi) and mesh (columns)."""
+    grid = sorted(wi for wi in set().union(*branches) | set(CONFINED_CYLINDER_DRAG)
+                  if wi in CONFINED_CYLINDER_DRAG or abs(10 * wi - round(10 * wi)) < 1e-9)
+    print("| Wi | " + " | ".join(f"{s:g} / {c:g} / {w:g}" for s, c, w in meshes) + " | published |")
+    print("|---" * (len(meshes) + 2) + "|")
+    for wi in grid:
+        cells = [f"{branch[wi]:.3f}" if wi in branch else "" for branch in branches]
+        published = CONFINED_CYLINDER_DRAG.get(wi)
+        print(f"| {wi:g} | " + " | ".join(cells) + f" | {'' if published is None else published} |")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
-    parser.add_argument("--formulation", default="stress", choices=("stress", "log_conformation"))
+    parser.add_argument("--method", type=int, default=1, help="an index into METHODS")
     parser.add_argument("--weissenberg", type=float, default=0.9)
     parser.add_argument("--stabilisation", action="store_true")
     parser.add_argument("--meshes", default="0,1,2", help="indices into the meshes")
@@ -86,18 +105,12 @@ def main() -> None:
         start = time.perf_counter()
         branch = solve_cylinder(CylinderParameters(
             mesh_size=size, cylinder_mesh_size=cylinder, wake_mesh_size=wake, weissenberg=end,
-            stress_formulation=args.formulation))
+            **METHODS[args.method][1]))
         costs.append((branch.dofs, time.perf_counter() - start, int(branch.newton_iterations.sum()),
                       branch.failure))
         branches.append(dict(zip(np.round(branch.weissenberg, 6), branch.drag_coefficient)))
-    grid = sorted(set().union(*branches) | set(CONFINED_CYLINDER_DRAG))
-    print(f"K = F / ((eta_s + eta_p) U), {args.formulation} formulation")
-    print("| Wi | " + " | ".join(f"{s:g} / {c:g} / {w:g}" for s, c, w in meshes) + " | published |")
-    print("|---" * (len(meshes) + 2) + "|")
-    for wi in grid:
-        cells = [f"{branch[wi]:.3f}" if wi in branch else "" for branch in branches]
-        published = CONFINED_CYLINDER_DRAG.get(wi)
-        print(f"| {wi:g} | " + " | ".join(cells) + f" | {'' if published is None else published} |")
+    print(f"K = F / ((eta_s + eta_p) U), {METHODS[args.method][0]}")
+    drag_table(meshes, branches)
     print()
     print("| mesh | dofs | largest Wi | wall [s] | Newton its | end |")
     print("|---|---|---|---|---|---|")

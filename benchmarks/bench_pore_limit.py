@@ -18,7 +18,13 @@ bisection) in both stress formulations (``stress``, ``log_conformation``) and tw
 grain mesh sizes: the end of each branch, and the drag on grain 0 at a g tau below
 both ends (its convergence with the grain mesh).
 
-    .venv/bin/python benchmarks/bench_pore_limit.py [--quick]   # --quick: the coarser meshes only
+``--reach`` prints a third table instead (issue 12): both grain cells under UCM and with
+a small solvent (beta = eta_s/(eta_s + eta_p) = 0.1, eta_p + eta_s = 1), DG stresses
+with and without DEVSS-G, on three grain meshes: where the branch ends, and so whether
+the end moves with the mesh (numerical) or stays (physical).
+
+    .venv/bin/python benchmarks/bench_pore_limit.py [--quick | --reach]
+    # --quick: the coarser meshes only
 """
 from __future__ import annotations
 
@@ -83,12 +89,13 @@ def main(quick: bool):
                       f"{seconds:>10.1f}", flush=True)
 
 
-def grain_cell_end(cell: dict, grain_mesh_size: float, formulation: str):
-    """(end of the branch in g tau, wall time) of the cell continued towards g tau = 1."""
+def grain_cell_end(cell: dict, grain_mesh_size: float, formulation: str, **options):
+    """(end of the branch in g tau, wall time) of the cell continued towards g tau = 1;
+    ``options`` go to :class:`GrainCellParameters` (solvent, DEVSS-G)."""
     params = GrainCellParameters(half_width=1.0, growth_rate=1.0, relaxation_time=1.0,
                                  mesh_size=0.25, grain_mesh_size=grain_mesh_size,
                                  continuation_step=0.025, stress_formulation=formulation,
-                                 **cell)
+                                 **cell, **options)
     begin = time.perf_counter()
     try:
         solve_grain_cell(params)
@@ -114,7 +121,30 @@ def grain_table(quick: bool):
                       f"{drag_gtau:>10.3g}{seconds:>10.1f}", flush=True)
 
 
+def reach_table():
+    print("\ngrain cells, g = 1, no-slip, DG stresses: end of the continuation in g tau")
+    print("| cell | beta | method | " + " | ".join(f"h_grain {h:g}" for h in REACH_MESHES)
+          + " | wall [s] |")
+    print("|---" * (4 + len(REACH_MESHES)) + "|")
+    for name, (cell, _, _) in GRAIN_CELLS.items():
+        for beta in (0.0, 0.1):
+            for method, devss in (("stress", False), ("DEVSS-G", True)):
+                ends, wall = [], 0.0
+                for size in REACH_MESHES:
+                    end, seconds = grain_cell_end(cell, size, "stress", devss=devss,
+                                                  viscosity=1 - beta, solvent_viscosity=beta)
+                    ends.append(end)
+                    wall += seconds
+                print(f"| {name} | {beta:g} | {method} | "
+                      + " | ".join(f"{end:.4f}" for end in ends) + f" | {wall:.0f} |", flush=True)
+
+
+REACH_MESHES = (0.05, 0.025, 0.0125)
+
 if __name__ == "__main__":
-    quick = "--quick" in sys.argv[1:]
-    main(quick)
-    grain_table(quick)
+    if "--reach" in sys.argv[1:]:
+        reach_table()
+    else:
+        quick = "--quick" in sys.argv[1:]
+        main(quick)
+        grain_table(quick)

@@ -35,6 +35,15 @@ CORPUS = [
      "time: not used here"),
     ("cylinder-too-big", "scene: cylinder\ngrowth: {rate: 0}\ncylinder: {radius: 2.5}\n", [],
      "cylinder.radius: expected R < half_width = 2"),
+    ("cg-log-conformation-cylinder", "scene: cylinder\ngrowth: {rate: 0}\nmaterial: {eta: 0.41, "
+     "tau: 0.5, solvent_viscosity: 0.59}\ncylinder: {fem: {stress_family: CG, "
+     "stress_formulation: log_conformation}}\n", [],
+     "cylinder.fem.stress_formulation: expected stress with CG stresses"),
+    ("devss-with-fieldsplit", "scene: channel\nmodel: fem\nchannel: {fem: {devss: true, "
+     "linear_solver: fieldsplit}}\n", [], "devss: needs linear_solver mumps"),
+    ("cg-cylinder-without-solvent", "scene: cylinder\ngrowth: {rate: 0}\nmaterial: {eta: 1, "
+     "tau: 0.5}\ncylinder: {fem: {stress_family: CG}}\n", [],
+     "material.solvent_viscosity: expected > 0 with CG stresses"),
     ("unknown-key", "material: {mu: 1.0, tua: 1.0}\n", [], "material.tua: unknown key; did you mean 'tau'"),
     ("unknown-top-key", "scene: channel\ngrowht: {rate: 0.5}\n", [], "growht: unknown key; did you mean 'growth'"),
     ("unknown-scene", "scene: chanel\n", [], "did you mean 'channel'"),

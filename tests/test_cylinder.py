@@ -14,27 +14,30 @@ from viscogrow.reference import CONFINED_CYLINDER_DRAG
 CHEAP_MESH = ["--set", "cylinder.mesh={size: 0.5, cylinder_size: 0.1, wake_size: 0.2}"]
 
 
-def test_drag_at_wi_0_and_0_3_on_a_cheap_mesh(tmp_path):
-    """``viscogrow run cylinder-benchmark`` on the cheap mesh up to Wi = 0.3 (tau = 0.3).
+@pytest.mark.parametrize("devss, bound", [(True, 4e-3), (False, 3e-3)])
+def test_drag_at_wi_0_and_0_3_on_a_cheap_mesh(tmp_path, devss, bound):
+    """``viscogrow run cylinder-benchmark`` on the cheap mesh up to Wi = 0.3 (tau = 0.3),
+    with DEVSS-G (the default) and without.
 
-    K(0) against the Newtonian 132.358: measured -0.41 % on this mesh (the polygonal
-    cylinder's area deficit at h = 0.1 R; the README's finer meshes: -0.15 %, -0.05 %),
-    bound 0.6 %. K(0.3) against the converged
-    123.19 (the README's finest mesh, 123.22, and the published value agree to 0.03 %):
-    measured +0.08 % here, bound 0.3 %. The summary holds K per converged Wi, the
+    K(0) against the Newtonian 132.358: measured -0.40 % / -0.41 % on this mesh (the
+    polygonal cylinder's area deficit at h = 0.1 R; the README's finer meshes: -0.15 %,
+    -0.05 %), bound 0.6 %. K(0.3) against the converged 123.19 (the README's finest
+    meshes and the published value agree to 0.03 %): measured -0.26 % with DEVSS-G,
+    +0.08 % without, bounds 0.4 % and 0.3 %. The summary holds K per converged Wi, the
     wall and wake groups one row per Wi, and S_xx on the wake centreline peaks within
     2R behind the cylinder (the stagnation strand; measured 3.0 at x = 1.7R), more than
     ten times its size 20R downstream (0.1: the developed S_xx vanishes on the axis)."""
     out = tmp_path / "cylinder"
     result = run_cli("run", "cylinder-benchmark", "--out", str(out), *CHEAP_MESH,
-                     "--set", "material.tau=0.3")
+                     "--set", "material.tau=0.3",
+                     "--set", f"cylinder.fem.devss={'true' if devss else 'false'}")
     assert result.returncode == 0, result.stderr
     with h5py.File(out / "results.h5", "r") as h5:
         assert h5.attrs["status"] == "complete"
         np.testing.assert_allclose(h5["summary/weissenberg"][()], [0, 0.1, 0.2, 0.3], atol=1e-12)
         drag = h5["summary/drag_coefficient"][()]
         assert abs(drag[0] / CONFINED_CYLINDER_DRAG[0.0] - 1) < 6e-3, drag
-        assert abs(drag[3] / CONFINED_CYLINDER_DRAG[0.3] - 1) < 3e-3, drag
+        assert abs(drag[3] / CONFINED_CYLINDER_DRAG[0.3] - 1) < bound, drag
         assert h5["summary/largest_weissenberg"][()] == pytest.approx(0.3)
         run = h5["runs/0"] if "runs/0" in h5 else h5
         wake_x, wake_S_xx = run["wake/x"][()], run["wake/S_xx"][()]

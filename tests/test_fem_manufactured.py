@@ -13,10 +13,10 @@ without removing its mean).
 
 - fields inside the discrete spaces (v in P2, p in P1, S in P1) with S linear in t
   are reproduced to solver precision, DG stresses with upwind fluxes and CG stresses
-  with SUPG, for three modes (a viscous one added);
+  with SUPG, with and without DEVSS-G, for three modes (a viscous one added);
 - smooth fields (S linear in t, so the error is the spatial one): rates on four
-  meshes, DG stresses, DG log-conformation (a non-uniform stress) and CG with SUPG,
-  and SUPG's gain over plain Galerkin;
+  meshes, DG stresses, DG log-conformation (a non-uniform stress), CG with SUPG and
+  DG stresses with DEVSS-G, and SUPG's gain over plain Galerkin;
 - polynomial fields with S ~ sin 2t: the temporal orders of Euler and BDF2.
 
 Meshes are Gmsh's unstructured triangulations of [-1, 1] x [0, 1]; rates use the
@@ -65,12 +65,14 @@ def test_fields_meet_the_boundary_assumptions():
         assert signs["wall_right"][0] > 0 and signs["top"][0] > 0
 
 
-@pytest.mark.parametrize("family, stabilisation", [("DG", "upwind"), ("CG", "supg")])
-def test_fields_in_the_discrete_spaces_are_exact(family, stabilisation):
+@pytest.mark.parametrize("family, stabilisation, devss", [
+    ("DG", "upwind", False), ("CG", "supg", False), ("DG", "upwind", True), ("CG", "supg", True)])
+def test_fields_in_the_discrete_spaces_are_exact(family, stabilisation, devss):
     """Maxwell + elastic + viscous (tau = 0) modes, polynomial fields, S linear in t,
     BDF2: every difference quotient is exact for S and the fields lie in P2 x P1 x P1^3,
     so the discrete solution is the exact one (the SUPG term is consistent: it
-    vanishes on the exact solution). What remains is the Newton tolerance (update below
+    vanishes on the exact solution; so do DEVSS-G's, as grad v of the global quadratic v
+    lies in G's continuous P1: measured 2e-11 and 4e-13). What remains is the Newton tolerance (update below
     1e-9 of the solution; quadratic convergence leaves ~1e-13, measured 1e-13 -
     7e-13); relative errors must stay below 1e-9."""
     material = Material(MODES + (MaxwellMode.from_parameters(tau=0.0, eta=0.5),),
@@ -78,7 +80,7 @@ def test_fields_in_the_discrete_spaces_are_exact(family, stabilisation):
     solution = ManufacturedSolution(polynomial_fields(scales=(1.0, 2.0, 0.5)), material,
                                     DRAG, SLIP)
     errors = final_errors(solution, mesh(0.5), end_time=STEPS * DT, dt=DT,
-                          stress_family=family, stabilisation=stabilisation)
+                          stress_family=family, stabilisation=stabilisation, devss=devss)
     assert max(errors.values()) < 1e-9, errors
 
 
@@ -89,25 +91,29 @@ MEASURED_RATES = {
     "log_conformation": [[2.11, 1.48, 1.68, 1.97], [3.13, 2.26, 2.05, 2.29],
                          [2.76, 2.28, 2.10, 2.09]],
     "supg": [[2.27, 1.61, 1.65, 1.80], [3.13, 2.39, 2.05, 2.29], [3.00, 2.42, 2.09, 2.09]],
+    "devss": [[2.22, 1.60, 1.68, 2.00], [3.21, 2.43, 2.04, 2.23], [2.67, 2.30, 2.09, 1.86]],
 }
 # and the errors on the finest mesh (h = 0.125):
 MEASURED_FINEST = {"stress": [3.66e-5, 2.30e-3, 2.47e-3, 4.31e-3],
                    "log_conformation": [3.58e-5, 2.30e-3, 2.47e-3, 4.35e-3],
-                   "supg": [3.62e-5, 2.23e-3, 2.47e-3, 4.12e-3]}
+                   "supg": [3.62e-5, 2.23e-3, 2.47e-3, 4.12e-3],
+                   "devss": [3.59e-5, 2.17e-3, 2.47e-3, 4.46e-3]}
 
 
-@pytest.mark.parametrize("configuration", ["stress", "log_conformation", "supg"])
+@pytest.mark.parametrize("configuration", ["stress", "log_conformation", "supg", "devss"])
 def test_spatial_rates(configuration):
-    """Asymptotic rates: 3 for v in L2, 2 for v in H1, p and S (P2/P1, P1 stresses).
-    On the coarsest pair the unstructured meshes do not refine uniformly and the rates
-    scatter (1.5-2.3, :data:`MEASURED_RATES`); the last two pairs are in the
-    asymptotic range (2.7-3.1 for v in L2, 2.05-2.4 for the rest). Asserted: on those
-    pairs, >= 2.5 for v in L2 and >= 1.85 for the others (0.2-0.25 below the lowest
-    measured rate, as a mesh generator of another version meshes differently), and the
-    finest errors within 1.5 times the measured ones, since a wrong term that keeps the
-    order (a penalty, a stabilisation) shows in the error constant."""
+    """Asymptotic rates: 3 for v in L2, 2 for v in H1, p and S (P2/P1, P1 stresses; G in
+    P1 is of S's order). On the coarsest pair the unstructured meshes do not refine
+    uniformly and the rates scatter (1.5-2.3, :data:`MEASURED_RATES`); the last two
+    pairs are nearer the asymptotic range (2.7-3.2 for v in L2, 2.05-2.4 for the rest;
+    DEVSS-G's stress 1.86 on the last pair, after 2.23). Asserted: on those pairs, each
+    rate at most 0.25 below its measured value (a mesh generator of another version
+    meshes differently), and the finest errors within 1.5 times the measured ones, since
+    a wrong term that keeps the order (a penalty, a stabilisation) shows in the error
+    constant."""
     options = {"stress": {}, "log_conformation": {"stress_formulation": "log_conformation"},
-               "supg": {"stress_family": "CG", "stabilisation": "supg"}}[configuration]
+               "supg": {"stress_family": "CG", "stabilisation": "supg"},
+               "devss": {"devss": True}}[configuration]
     solution = ManufacturedSolution(smooth_fields(), MATERIAL, DRAG, SLIP)
     spacings, errors = [], []
     for size in (0.5 ** 1.5, 0.25, 0.5 ** 2.5, 0.125):
@@ -117,8 +123,7 @@ def test_spatial_rates(configuration):
         errors.append([result[norm] for norm in NORMS])
     errors, spacings = np.array(errors), np.array(spacings)
     rates = np.log(errors[:-1] / errors[1:]) / np.log(spacings[:-1] / spacings[1:])[:, None]
-    assert np.all(rates[1:, 0] >= 2.5), rates
-    assert np.all(rates[1:, 1:] >= 1.85), rates
+    assert np.all(rates[1:] >= np.array(MEASURED_RATES[configuration])[1:] - 0.25), rates
     assert np.all(errors[-1] <= 1.5 * np.array(MEASURED_FINEST[configuration])), errors[-1]
 
 

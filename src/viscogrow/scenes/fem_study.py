@@ -120,8 +120,9 @@ def _default_boundaries() -> dict[str, BoundarySection]:
 class DiscretisationSection(Section):
     """Time scheme (euler: order 1, bdf2: order 2), adaptive step, elements
     (Taylor-Hood P2/P1 for v, p; stresses DG with upwind fluxes or CG with SUPG; the
-    stress unknowns themselves or their log-conformation, ``stress_formulation``),
-    substrate drag Gamma, Newton iterations per solve and halvings of dt when a
+    stress unknowns themselves or their log-conformation, ``stress_formulation``;
+    ``devss``: DEVSS-G, a projected velocity gradient in the constitutive equation,
+    :mod:`viscogrow.fem.forms`), substrate drag Gamma, Newton iterations per solve and halvings of dt when a
     step fails (``max_step_cuts``), a checkpoint every n steps (``checkpoint_every``,
     0: none; ``viscogrow run --resume`` continues an interrupted run from it), the linear
     solver (``mumps`` LU, the default; ``fieldsplit`` or ``commutator``: FGMRES with a block
@@ -137,6 +138,7 @@ class DiscretisationSection(Section):
     stress_family: str = "DG"
     stabilisation: str = "upwind"
     stress_formulation: str = "stress"
+    devss: bool = False
     drag: NonNegativeNumber = 0.0
     linear_solver: str = "mumps"
     petsc_options: dict[str, Union[str, float, int, bool]] = Field(default_factory=dict)
@@ -152,6 +154,9 @@ class DiscretisationSection(Section):
         error = choice_error(self.model_dump())
         if error:
             raise ValueError(error)
+        if self.devss and self.linear_solver != "mumps":
+            raise ValueError("devss: needs linear_solver mumps (the field splits have no block "
+                             "for the projected velocity gradient)")
         if self.velocity_degree < 2:
             raise ValueError("velocity_degree: expected >= 2 (Taylor-Hood)")
         if self.stress_degree < (0 if self.stress_family == "DG" else 1):
@@ -226,7 +231,7 @@ def discretisation(options: DiscretisationSection, context: RunContext, comm) ->
         adaptive=options.adaptive, time_tolerance=options.time_tolerance,
         velocity_degree=options.velocity_degree, stress_degree=options.stress_degree,
         stress_family=options.stress_family, stabilisation=options.stabilisation,
-        stress_formulation=options.stress_formulation, drag=options.drag,
+        stress_formulation=options.stress_formulation, devss=options.devss, drag=options.drag,
         linear_solver=options.linear_solver,
         petsc_options=dict(options.petsc_options),
         max_newton_iterations=options.max_newton_iterations, max_step_cuts=options.max_step_cuts,

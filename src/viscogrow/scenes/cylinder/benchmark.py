@@ -64,7 +64,7 @@ class CylinderParameters:
     wake_length: float = 10.0
     stress_formulation: str = "stress"
     stress_family: str = "DG"         # "DG" (upwind fluxes) | "CG" (SUPG)
-    devss: bool = False               # DEVSS-G (viscogrow.fem.forms)
+    devss: bool = True                # DEVSS-G (viscogrow.fem.forms; README: the default)
     wake_points: int = 201
     steady_time: float = 1e8          # in units of tau (1 at Wi = 0)
 

@@ -32,7 +32,7 @@ class FEMSection(_Base):
 
     stress_formulation: StressFormulation = "stress"
     stress_family: StressFamily = "DG"
-    devss: bool = False
+    devss: bool = True   # the README's stabilisation table: further and nearer the published K
     xdmf: bool = False
 
 

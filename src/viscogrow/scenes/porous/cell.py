@@ -45,6 +45,7 @@ class GrainCellParameters:
     continuation_retries: int = 3
     steady_time: float = 1e8          # in units of 1/g, else tau, else 1
     stress_formulation: str = "stress"  # | "log_conformation" (viscogrow.fem.conformation)
+    devss: bool = False               # DEVSS-G (viscogrow.fem.forms)
 
     def __post_init__(self):
         if not self.slip > 0:
@@ -100,4 +101,4 @@ def grain_cell_parameters(config):
         growth_rate=config.growth.expression.value(), mean_inflow=section.mean_inflow,
         mesh_size=mesh.size, grain_mesh_size=mesh.grain_size,
         continuation_step=section.continuation_step,
-        stress_formulation=section.fem.stress_formulation)
+        stress_formulation=section.fem.stress_formulation, devss=section.fem.devss)

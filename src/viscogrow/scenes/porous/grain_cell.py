@@ -137,7 +137,7 @@ def grain_cell_problem(params: GrainCellParameters, mesh, facet_tags, names,
         relaxation_time=params.relaxation_time, solvent_viscosity=params.solvent_viscosity,
         growth_rate=params.growth_rate,
         steady_time=params.steady_time * params.time_scale, max_step_cuts=0,
-        stress_formulation=params.stress_formulation,
+        stress_formulation=params.stress_formulation, devss=params.devss,
         initial_velocity=None if velocity is None else (lambda x: velocity),
         initial_stress=None if stress is None else (lambda x, i: stress))
 

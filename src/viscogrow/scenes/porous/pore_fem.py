@@ -138,6 +138,7 @@ class PoreFEMParameters:
     steady_time: float = 1e8          # in units of the reduced model's time scale ...
     steady_steps: int = 1             # ... marched in this many implicit-Euler steps
     stress_formulation: str = "stress"  # | "log_conformation" (viscogrow.fem.conformation)
+    devss: bool = False               # DEVSS-G (viscogrow.fem.forms)
 
     def __post_init__(self):
         for key, allowed in (("drive", get_args(Drive)), ("outlet", get_args(Outlet))):
@@ -244,7 +245,7 @@ def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
         growth_rate=params.growth_rate,
         steady_time=params.steady_time * reduced.parameters.time_scale,
         steps=params.steady_steps, stress_formulation=params.stress_formulation,
-        initial_stress=start_stress, initial_velocity=start_velocity)
+        devss=params.devss, initial_stress=start_stress, initial_velocity=start_velocity)
     return problem, reduced
 
 
@@ -390,7 +391,7 @@ def run_pore_fem(config, context: RunContext) -> RunResult:
         growth_rate=config.growth.expression.value(), mean_inflow=section.mean_inflow,
         drive=section.drive, outlet=section.outlet, mesh_size=mesh.size,
         wall_mesh_size=mesh.wall_size, reduced_points=section.points,
-        stress_formulation=section.fem.stress_formulation)
+        stress_formulation=section.fem.stress_formulation, devss=section.fem.devss)
     comm = context.comm or MPI.COMM_WORLD
     k0 = summary["k0"]
     if section.start == "continuation":

@@ -57,9 +57,12 @@ class PoreMeshSection(_Base):
 class PoreFEMSection(_Base):
     """``porous.fem:`` the discretisation: ``stress_formulation``, the mode's unknowns,
     ``stress`` or ``log_conformation`` (:mod:`viscogrow.fem.conformation`; the grain cell
-    converges about twice as far in g tau with it); ``xdmf``: write the fields."""
+    converges about twice as far in g tau with it); ``devss``: DEVSS-G, a projected
+    velocity gradient in the constitutive equation (:mod:`viscogrow.fem.forms`);
+    ``xdmf``: write the fields."""
 
     stress_formulation: StressFormulation = "stress"
+    devss: bool = False
     xdmf: bool = True
     _refuse_moved = _moved({"geometry": "geometry", "grains": "grains", "length": "mesh.length",
                             "drive": "drive", "outlet": "outlet", "start": "start",
