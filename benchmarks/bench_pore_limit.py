@@ -23,7 +23,7 @@ a small solvent (beta = eta_s/(eta_s + eta_p) = 0.1, eta_p + eta_s = 1), DG stre
 with and without DEVSS-G, on three grain meshes: where the branch ends, and so whether
 the end moves with the mesh (numerical) or stays (physical).
 
-    .venv/bin/python benchmarks/bench_pore_limit.py [--quick | --reach]
+    .venv/bin/python benchmarks/bench_pore_limit.py [--quick | --reach ["single grain"] [packing]]
     # --quick: the coarser meshes only
 """
 from __future__ import annotations
@@ -121,12 +121,13 @@ def grain_table(quick: bool):
                       f"{drag_gtau:>10.3g}{seconds:>10.1f}", flush=True)
 
 
-def reach_table():
+def reach_table(cells):
     print("\ngrain cells, g = 1, no-slip, DG stresses: end of the continuation in g tau")
     print("| cell | beta | method | " + " | ".join(f"h_grain {h:g}" for h in REACH_MESHES)
           + " | wall [s] |")
     print("|---" * (4 + len(REACH_MESHES)) + "|")
-    for name, (cell, _, _) in GRAIN_CELLS.items():
+    for name in cells:
+        cell = GRAIN_CELLS[name][0]
         for beta in (0.0, 0.1):
             for method, devss in (("stress", False), ("DEVSS-G", True)):
                 ends, wall = [], 0.0
@@ -142,8 +143,9 @@ def reach_table():
 REACH_MESHES = (0.05, 0.025, 0.0125)
 
 if __name__ == "__main__":
-    if "--reach" in sys.argv[1:]:
-        reach_table()
+    if "--reach" in sys.argv[1:]:  # optionally followed by the cells' names
+        named = [arg for arg in sys.argv[sys.argv.index("--reach") + 1:] if arg in GRAIN_CELLS]
+        reach_table(named or list(GRAIN_CELLS))
     else:
         quick = "--quick" in sys.argv[1:]
         main(quick)

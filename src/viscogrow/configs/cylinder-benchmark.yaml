@@ -1,9 +1,10 @@
 # Oldroyd-B flow past a confined cylinder (R/H = 0.5, beta = 0.59): drag K(Wi) against the published values
 # K(Wi) is continued from Wi = 0 to Wi = tau U / R in steps of 0.1.
-# On this mesh the branch ends near Wi = 0.98 (README, "The cylinder benchmark"): tau = 0.9.
+# DEVSS-G with DG stresses (cylinder.fem, the default); on this mesh the branch ends near
+# Wi = 1.1 (README, "The cylinder benchmark"): tau = 1.0.
 scene: cylinder
 model: fem
-material: {eta: 0.41, tau: 0.9, solvent_viscosity: 0.59}   # eta_p; Wi = tau U / R up to 0.9
+material: {eta: 0.41, tau: 1.0, solvent_viscosity: 0.59}   # eta_p; Wi = tau U / R up to 1.0
 growth: {rate: 0.0}
 cylinder:
   radius: 1.0
