@@ -164,10 +164,14 @@ def with_quadrature_degree(form: ufl.Form, degree: int | None) -> ufl.Form:
                      for integral in form.integrals()])
 
 
-def growth_corrected_strain_rate(v, g, dim: int, L=None):
-    """E(v) = L + L^T - 2g/D I, L = grad v unless given (DEVSS-G's G)."""
-    L = ufl.grad(v) if L is None else L
+def growth_corrected_rate(L, g, dim: int):
+    """L + L^T - 2g/D I of a velocity gradient L (grad v, or DEVSS-G's G)."""
     return L + L.T - 2 * g / dim * ufl.Identity(dim)
+
+
+def growth_corrected_strain_rate(v, g, dim: int):
+    """E(v) = L + L^T - 2g/D I, L = grad v."""
+    return growth_corrected_rate(ufl.grad(v), g, dim)
 
 
 def mode_stress(problem: FEMProblem, mode, constants: "ModeConstants", unknowns):
@@ -226,7 +230,7 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
         constitutive_gradient = G
     else:
         constitutive_gradient = ufl.grad(v)
-    constitutive_strain_rate = growth_corrected_strain_rate(v, g, dim, constitutive_gradient)
+    constitutive_strain_rate = growth_corrected_rate(constitutive_gradient, g, dim)
     advecting = v if mesh_velocity is None else v - mesh_velocity
     vn = ufl.dot(advecting, n)
     vn_facet = ufl.dot(advecting("+"), n("+"))

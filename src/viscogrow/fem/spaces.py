@@ -15,7 +15,7 @@ contain grad V: the three-field problem is then not inf-sup stable (the
 Jacobian is singular for a pure Maxwell material), so it is accepted only
 with a solvent viscosity, whose eta_s E(v) term controls v directly.
 
-With DEVSS-G (``FEMProblem.devss``, ``forms.py``) a fourth field follows the
+With DEVSS-G (``FEMProblem.devss``, ``forms.py``) one more field follows the
 stresses: the projected velocity gradient G in the continuous [P_{k-1}]^{2x2}
 (all D^2 components; read as a tensor with :func:`as_full_tensor`). It contains
 grad v wherever grad v is continuous, so a global polynomial velocity of V has

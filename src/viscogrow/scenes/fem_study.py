@@ -122,11 +122,11 @@ class DiscretisationSection(Section):
     (Taylor-Hood P2/P1 for v, p; stresses DG with upwind fluxes or CG with SUPG; the
     stress unknowns themselves or their log-conformation, ``stress_formulation``;
     ``devss``: DEVSS-G, a projected velocity gradient in the constitutive equation,
-    :mod:`viscogrow.fem.forms`), substrate drag Gamma, Newton iterations per solve and halvings of dt when a
-    step fails (``max_step_cuts``), a checkpoint every n steps (``checkpoint_every``,
-    0: none; ``viscogrow run --resume`` continues an interrupted run from it), the linear
-    solver (``mumps`` LU, the default; ``fieldsplit`` or ``commutator``: FGMRES with a block
-    preconditioner, the latter's Krylov count bounded as h halves for smooth flows:
+    :mod:`viscogrow.fem.forms`), substrate drag Gamma, Newton iterations per solve and
+    halvings of dt when a step fails (``max_step_cuts``), a checkpoint every n steps
+    (``checkpoint_every``, 0: none; ``viscogrow run --resume`` continues an interrupted
+    run from it), the linear solver (``mumps`` LU, the default; ``fieldsplit`` or
+    ``commutator``: FGMRES with a block preconditioner, the latter's Krylov count bounded as h halves for smooth flows:
     :mod:`viscogrow.fem.newton` and README "FEM solver"), PETSc options
     passed verbatim, probe points, and XDMF output every n steps (0: first and last)."""
 
