@@ -38,7 +38,8 @@ STABILISATIONS = {"DG": ("upwind", "none"), "CG": ("supg", "none")}
 
 def choice_error(values: dict) -> str | None:
     """The first value of ``values`` (keys as FEMProblem's fields) outside CHOICES or
-    the stabilisations of its stress family, as "key: expected one of ..."."""
+    the stabilisations of its stress family, as "key: expected one of ...", or a
+    DEVSS-G with a field-split solver."""
     for key, allowed in CHOICES.items():
         if key in values and values[key] not in allowed:
             return f"{key}: expected one of {', '.join(allowed)}, got {values[key]!r}"
@@ -46,6 +47,9 @@ def choice_error(values: dict) -> str | None:
     if "stabilisation" in values and values["stabilisation"] not in allowed:
         return (f"stabilisation: expected one of {', '.join(allowed)} for "
                 f"{values['stress_family']} stresses, got {values['stabilisation']!r}")
+    if values.get("devss") and values.get("linear_solver", "mumps") != "mumps":
+        return ("devss: needs linear_solver mumps (the field splits have no block for the "
+                "projected velocity gradient)")
     return None
 
 
@@ -111,9 +115,6 @@ class FEMProblem:
                 self.graph_faces) <= set(self.boundary_names)):
             raise ValueError(f"mesh_motion graph needs graph_faces: the names of the lower "
                              f"and upper faces among {sorted(self.boundary_names)}")
-        if self.devss and self.linear_solver != "mumps":
-            raise ValueError("devss needs linear_solver mumps (the field splits have no "
-                             "block for the projected velocity gradient)")
         if self.mesh_motion != "fixed" and self.linear_solver == "commutator":
             raise ValueError("linear_solver commutator is for fixed meshes (its transport "
                              "operator has no mesh velocity)")

@@ -154,9 +154,6 @@ class DiscretisationSection(Section):
         error = choice_error(self.model_dump())
         if error:
             raise ValueError(error)
-        if self.devss and self.linear_solver != "mumps":
-            raise ValueError("devss: needs linear_solver mumps (the field splits have no block "
-                             "for the projected velocity gradient)")
         if self.velocity_degree < 2:
             raise ValueError("velocity_degree: expected >= 2 (Taylor-Hood)")
         if self.stress_degree < (0 if self.stress_family == "DG" else 1):
