@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import math
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import ufl
@@ -265,6 +267,24 @@ def test_commutator_krylov_iterations_stay_bounded_as_h_halves():
         diagnostics = solve_fem(problem).diagnostics
         per_newton = diagnostics["ksp_iterations"][1:] / diagnostics["newton_iterations"][1:]
         assert np.all(per_newton <= 5), (mesh_size, per_newton)
+
+
+def test_commutator_converges_on_the_viscoelastic_pore():
+    """The no-slip pore of scenes.porous at g tau = 0.3 (stress boundary layers at the
+    walls), four steps of dt = 0.05 from the reduced model's fields, h = 0.2: the
+    commutator converges and gives MUMPS's fields (Newton to 1e-10, each linear solve to
+    1e-8: bound 1e-6 of their size). Without the stresses' upper-convected and transport
+    terms in its velocity stiffness (``forms.elastic_stiffness``) it diverged here at
+    the first step (measured: the residual down by 0.955 per Krylov iteration)."""
+    from viscogrow.scenes.porous.pore_fem import PoreFEMParameters, pore_problem
+
+    problem, _ = pore_problem(PoreFEMParameters(relaxation_time=0.3, mesh_size=0.2))
+    results = {solver: solve_fem(replace(problem, end_time=0.2, dt=0.05, scheme="bdf2",
+                                         adaptive=False, linear_solver=solver))
+               for solver in ("mumps", "commutator")}
+    direct, iterative = (np.concatenate([result.velocity.x.array, result.stresses[0].x.array])
+                         for result in results.values())
+    assert np.max(np.abs(iterative - direct)) < 1e-6 * np.max(np.abs(direct))
 
 
 def test_solvent_viscosity_is_a_viscous_mode(channel):

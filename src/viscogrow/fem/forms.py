@@ -290,7 +290,8 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
     F = with_quadrature_degree(F, degree)
     J = ufl.derivative(F, w, ufl.TrialFunction(w.function_space))  # inherits the degree
     P = with_quadrature_degree(
-        block_preconditioner(problem, w, stress_residual, modes, eta_s, time, boundaries),
+        block_preconditioner(problem, w, stress_residual, modes, mode_stresses, eta_s, time,
+                             boundaries),
         degree)
     F_transport, mass = velocity_transport_forms(w, eta_s, modes, time)
     return Forms(F, J, P, with_quadrature_degree(F_transport, degree),
@@ -321,8 +322,9 @@ def velocity_transport_forms(w, eta_s, modes, time):
         tau_eff = sum_i (eta_i,eff/eta_eff) a_i/(a_i alpha_0/dt + b_i)
 
     (tau_eff exact for one mode and eta_s = 0; the eta_eff-weighted mean otherwise),
-    so S_v^{-1} ~ M^{-1} F (eta_eff K)^{-1}: a multigrid solve of the block
-    preconditioner's viscous operator, a product with F, a mass solve. For
+    so S_v^{-1} ~ M^{-1} F (eta_eff K)^{-1}: a solve with the block preconditioner's
+    viscous operator (with the commutator, eta_eff K plus :func:`elastic_stiffness`), a
+    product with F, a mass solve. For
     mass-dominated stresses (tau_eff |v|/h small) F = M and this is the viscous block
     of ``fieldsplit``. The commutator is the idea of the pressure convection-diffusion
     preconditioner of the Oseen problem (Elman, Silvester & Wathen 2014, ch. 9),
@@ -340,8 +342,31 @@ def velocity_transport_forms(w, eta_s, modes, time):
     return transport, ufl.dot(u, w_v) * ufl.dx
 
 
-def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, eta_s, time,
-                         boundaries):
+def elastic_stiffness(u, w_v, v, modes, mode_stresses, time):
+    """The velocity stiffness's part from the stresses already present (``commutator``).
+
+    Linearised in v, mode i's equation is driven by
+    Q_i(u) = c_i E(u) + a_i (grad u S_i + S_i grad u^T - u.grad S_i): besides the viscous
+    c_i E(u), the upper-convected terms and the transport of the present stress S_i, which
+    dominate where S_i is large or steep (stress boundary layers, tau gamma_dot ~ 1).
+    Eliminating S_i as in :func:`velocity_transport_forms` gives the stiffness
+    int Q_i(u)/(a_i alpha_0/dt + b_i) : grad w_v dx; its c_i E(u) part is the eta_eff
+    viscous operator, and this is the rest:
+
+        int sum_i a_i/(a_i alpha_0/dt + b_i) (grad u S_i + S_i grad u^T - u.grad S_i)
+            : grad w_v dx
+
+    (not symmetric: the commutator factors its velocity block)."""
+    L = ufl.grad(u)
+    form = 0
+    for mode, S in zip(modes, mode_stresses):
+        weight = mode.a / (mode.a * time.alpha[0] / time.dt + mode.b)
+        form += weight * ufl.inner(L * S + S * L.T - ufl.dot(ufl.grad(S), u), ufl.grad(w_v))
+    return form * ufl.dx
+
+
+def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, mode_stresses, eta_s,
+                         time, boundaries):
     """Block-diagonal preconditioner form for the Newton-Krylov solver (``newton.py``).
 
     Eliminating S_i from its (mass-dominated) equation, S_i ~ c_i/(a_i alpha_0/dt + b_i) E(v),
@@ -370,6 +395,8 @@ def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, eta_s, 
     eta_eff = effective_viscosity(eta_s, modes, time)
     P += 2 * eta_eff * ufl.inner(ufl.sym(ufl.grad(u)), ufl.sym(ufl.grad(w_v))) * ufl.dx
     P += -p * q / eta_eff * ufl.dx
+    if problem.linear_solver == "commutator":
+        P += elastic_stiffness(u, w_v, ufl.split(w)[VELOCITY], modes, mode_stresses, time)
     if problem.drag:
         P += _constant(problem.mesh, problem.drag) * ufl.dot(u, w_v) * ufl.dx
     for boundary, condition in boundaries:

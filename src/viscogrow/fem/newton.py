@@ -16,15 +16,18 @@ Blocks: block-Jacobi ILU (stress), conjugate gradients to 1e-2 with
 algebraic multigrid (velocity; a single multigrid cycle lets the outer
 iteration count grow with 1/h), Jacobi (pressure mass matrix).
 
-``commutator``: the same multiplicative split (FGMRES, rtol 1e-8), with each block
-solved exactly by MUMPS and the velocity block the transport-commutator approximation
-of the eliminated-stress Schur complement, M^{-1} F (eta_eff K)^{-1}
-(``forms.velocity_transport_forms``; a petsc4py PC composed of two MUMPS solves and
-a product, :class:`CommutatorPC`). On the channel its Krylov count stays bounded
-as h halves at fixed dt; on the viscoelastic pore (no-slip walls, stress boundary
-layers) it does not converge: there the linearised u.grad S and upper-convected terms
-of the Jacobian, which vanish for a uniform stress, are outside the approximation.
-Inexact block solves bring back the growth with 1/h, so the blocks are factored (the
+``commutator``: the same multiplicative split (FGMRES, rtol 1e-8), with the velocity
+block the transport-commutator approximation of the eliminated-stress Schur complement,
+M^{-1} F K_S^{-1} (``forms.velocity_transport_forms``; a petsc4py PC composed of two
+solves and a product, :class:`CommutatorPC`), K_S the eta_eff viscous operator plus the
+present stresses' upper-convected and transport terms (``forms.elastic_stiffness``).
+Where the flow is uniform the approximation is exact and the outer iteration ends in
+three steps, so the block solves must be exact to well below the outer rtol (1e-13),
+or Newton takes an extra iteration: the stiffness K_S (not symmetric) by MUMPS, the
+mass M by conjugate gradients with Jacobi, the stress block by GMRES with block-Jacobi
+ILU; the iterative two are what lets two ranks beat one (MUMPS on them did not). On the
+channel its Krylov count stays bounded as h halves at fixed dt; on the viscoelastic pore
+(no-slip walls, stress boundary layers) it converges, but its count grows with 1/h (the
 measurements: benchmarks/bench_fem_solver.py, README "FEM solver").
 ``mumps`` stays the default of :class:`~viscogrow.fem.problem.FEMProblem`.
 
@@ -62,12 +65,16 @@ FIELDSPLIT = {
 }
 
 # FIELDSPLIT with the velocity block's Schur complement by the transport commutator;
-# every block solved exactly (MUMPS): with inexact inner solves the outer count grows
-_LU = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
+# block solves exact to 1e-13 (newton.py docstring)
+_EXACT = {"ksp_rtol": 1e-13, "ksp_max_it": 1000}
 COMMUTATOR = {
     **{key: value for key, value in FIELDSPLIT.items() if not key.startswith("fieldsplit_")},
-    **{f"fieldsplit_{block}_{key}": value
-       for block in ("stress", "velocity_stiffness", "velocity_mass") for key, value in _LU.items()},
+    **{f"fieldsplit_{block}_{key}": value for block, options in (
+        ("stress", {"ksp_type": "gmres", "pc_type": "bjacobi", "sub_pc_type": "ilu", **_EXACT}),
+        ("velocity_stiffness", {"ksp_type": "preonly", "pc_type": "lu",
+                                "pc_factor_mat_solver_type": "mumps"}),
+        ("velocity_mass", {"ksp_type": "cg", "pc_type": "jacobi", **_EXACT}))
+       for key, value in options.items()},
     "fieldsplit_velocity_ksp_type": "preonly", "fieldsplit_velocity_pc_type": "none",
     "fieldsplit_pressure_ksp_type": "preonly", "fieldsplit_pressure_pc_type": "jacobi",
 }
