@@ -9,7 +9,7 @@ dead-end cavity l = 8L with the traction-free one) and the two starts of
 the previous FEM state, :func:`viscogrow.scenes.porous.pore_fem.continue_pore_fem`), the table
 gives the last g tau on the grid 0, 0.05, ..., 0.4, 0.41, ... that converged, on two
 meshes (the refinement check), with the errors of k against the reduced model and
-the jet strength (:func:`viscogrow.scenes.porous.pore_fem.jet_strength`) there, and the wall time
+the jet strength (:func:`viscogrow.scenes.porous.pore_fem.measure_jet`) there, and the wall time
 of the whole sweep up to the first failure.
 
 A second table does the same for the bundled grain cells (``porous-grain``,

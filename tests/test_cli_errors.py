@@ -29,6 +29,11 @@ CORPUS = [
     ("drive-in-grains", "scene: porous\nmodel: fem\nmaterial: {eta: 1, tau: 0.1}\n"
      "porous: {geometry: grains, drive: dead_end, grains: {positions: [[0, 2, 0.3]]}}\n", [],
      "porous.drive: not used here"),
+    ("corner-in-grains", "scene: porous\nmodel: fem\nmaterial: {eta: 1, tau: 0.1}\n"
+     "porous: {geometry: grains, mesh: {corner_size: 0.05}, grains: {positions: [[0, 2, 0.3]]}}\n",
+     [], "porous.mesh.corner_size: not used here: the grain cell has no jet corner"),
+    ("corner-radius-without-size", "scene: porous\nmodel: fem\nmaterial: {eta: 1, tau: 0.1}\n"
+     "porous: {mesh: {corner_radius: 0.25}}\n", [], "corner_radius: needs corner_size"),
     ("growing-cylinder", "scene: cylinder\nmaterial: {eta: 0.41, tau: 0.5}\n", [],
      "growth.rate: expected 0: the benchmark is the non-growing Oldroyd-B flow"),
     ("time-in-cylinder", "scene: cylinder\ngrowth: {rate: 0}\ntime: {end: 2}\n", [],

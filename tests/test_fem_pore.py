@@ -18,11 +18,13 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
+from scipy.spatial import cKDTree
 
 from viscogrow import compat
 from viscogrow.fem import FEMDivergence
 from viscogrow.scenes.porous.grain_cell import grain_forces
-from viscogrow.scenes.porous.pore_fem import PoreFEMParameters, continue_pore_fem, solve_pore_fem
+from viscogrow.scenes.porous.pore_fem import (PoreFEMParameters, continue_pore_fem, measure_jet,
+                                             pore_mesh, solve_pore_fem)
 from viscogrow.geometry.grains import grains_mesh
 from viscogrow.geometry.packing import porosity, random_grains
 from viscogrow.reduced.pore import continue_in_gtau
@@ -195,3 +197,54 @@ def test_continuation_without_halvings_stops_and_says_where():
     results, failure = continue_pore_fem(params, [branch[0], branch[2]], bisections=0)
     assert [result["weissenberg"] for result in results] == [0.0]
     assert failure.startswith("g tau = 0.5: no converged step")
+
+
+JET_CAVITY = dict(drive="dead_end", outlet="traction_free", length=8.0, mean_inflow=0.0,
+                  mesh_size=0.25)
+
+
+def test_measure_jet_of_poiseuille_flow():
+    """v = (0, 3/2 v0 (1 - x^2)), g = 0 (in P2 exactly): jet_strength 3/2 at every height and
+    the full width at half of the excess over the mean 2L/sqrt(6) (3/2 (1 - x^2) = 5/4), up
+    to the linear interpolation between the 401 samples across, O(dx^2) = 3e-5; bound 1e-4."""
+    params = PoreFEMParameters(**{**JET_CAVITY, "drive": "through_flow", "growth_rate": 0.0,
+                                  "mean_inflow": 2.0})
+    mesh = pore_mesh(params)[0]
+    velocity = fem.Function(compat.function_space(mesh, compat.element(mesh, "Lagrange", 2, (2,))))
+    velocity.interpolate(lambda x: np.stack([0 * x[0], 1.5 * 2.0 * (1 - x[0]**2)]))
+    jet = measure_jet(mesh, velocity, params)
+    assert jet["jet_strength"] == pytest.approx(1.5, abs=1e-12)
+    assert abs(jet["jet_width"] - 2 / math.sqrt(6)) < 1e-4
+
+
+def test_corner_mesh_is_graded_and_symmetric():
+    """corner_mesh_size 1/32 within 1/4 of (0, l): the mesh is mirror-symmetric (every node's
+    mirror image is a node, to round-off) with x = 0 a mesh line, the longest edge of the
+    cells within the radius is at most 1.5 h_c (Gmsh's sizes are targets: measured 1.2 h_c)
+    and their mean edge within 20 % of h_c, and far from the corner the bulk size stays."""
+    hc = 1 / 32
+    mesh = pore_mesh(PoreFEMParameters(corner_mesh_size=hc, corner_radius=0.25, **JET_CAVITY))[0]
+    x = mesh.geometry.x[:, :2]
+    distance, _ = cKDTree(x).query(x * [-1, 1])
+    assert distance.max() < 1e-12
+    assert np.count_nonzero(np.abs(x[:, 0]) < 1e-12) > 8.0 / 0.25
+    corners = x[compat.cell_nodes(mesh)]
+    edges = np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2)
+    r = np.hypot(corners.mean(axis=1)[:, 0], corners.mean(axis=1)[:, 1] - 8.0)
+    near, far = r < 0.25, r > 1.5
+    assert edges[near].max() < 1.5 * hc and abs(edges[near].mean() / hc - 1) < 0.2
+    assert edges[far].mean() > 0.8 * 0.25
+
+
+def test_stokes_jet_on_the_corner_mesh_matches_the_uniform_mesh():
+    """Growing Stokes (tau = 0) in the jet cavity has no singular strand: its jet is smooth and
+    resolved by the bulk mesh. On the corner-graded mesh (h_c = L/16 within L/4) it has the
+    uniform L/4 mesh's strength 1.5357 and width 0.8052 (measured: 1.5352, 0.8050 on the
+    graded meshes of h_c = L/16 and L/64, 3e-4 apart); bounds 2e-3 (relative)."""
+    uniform = solve_pore_fem(PoreFEMParameters(**JET_CAVITY))
+    graded = solve_pore_fem(PoreFEMParameters(corner_mesh_size=1 / 16, corner_radius=0.25,
+                                              **JET_CAVITY))
+    assert graded["dofs"] > uniform["dofs"]
+    for name in ("jet_strength", "jet_width"):
+        assert abs(graded[name] / uniform[name] - 1) < 2e-3, name
+    assert uniform["jet_height"] > 7.0 and uniform["jet_strength"] > 1.5

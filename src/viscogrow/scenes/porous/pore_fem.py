@@ -87,7 +87,6 @@ import numpy as np
 import ufl
 from dolfinx import fem
 from mpi4py import MPI
-from scipy.integrate import simpson
 from scipy.interpolate import BarycentricInterpolator
 
 from viscogrow import compat
@@ -115,7 +114,10 @@ PROFILE_FIELDS = {"F": -1, "H": 1, "B": -1, "C": 1, "D": 1, "A": 1}  # name: par
 @dataclass(frozen=True)
 class PoreFEMParameters:
     """A pore |x| < L, 0 < y < l and its mesh (sizes ``mesh_size`` inside, ``wall_mesh_size``
-    at the walls, graded over ``grading_distance``); the measuring window is
+    at the walls, graded over ``grading_distance``; ``corner_mesh_size`` within
+    ``corner_radius`` of the jet's corner (0, l), graded over the same distance, which
+    makes the mesh mirror-symmetric: :func:`viscogrow.geometry.channel_mesh`); the
+    measuring window is
     ``window`` = (y1, y2) (default: (l/4, 3l/4) with the developed outlet, (l/4, l/2)
     with the traction-free one, whose disturbance reaches further upstream)."""
 
@@ -131,10 +133,13 @@ class PoreFEMParameters:
     mesh_size: float = 0.25
     wall_mesh_size: float | None = None
     grading_distance: float | None = None
+    corner_mesh_size: float | None = None
+    corner_radius: float = 0.0
     window: tuple[float, float] | None = None
     reduced_points: int = 48          # collocation points of the reduced inflow/start
     profile_points: int = 41
-    grid_points: tuple[int, int] = (21, 41)   # (nx odd, ny) velocity samples (the jet)
+    grid_points: tuple[int, int] = (21, 41)   # (nx, ny) velocity samples (the jet figure)
+    jet_points: tuple[int, int] = (801, 401)  # (along the midline, across): measure_jet
     steady_time: float = 1e8          # in units of the reduced model's time scale ...
     steady_steps: int = 1             # ... marched in this many implicit-Euler steps
     stress_formulation: str = "stress"  # | "log_conformation" (viscogrow.fem.conformation)
@@ -144,6 +149,10 @@ class PoreFEMParameters:
         for key, allowed in (("drive", get_args(Drive)), ("outlet", get_args(Outlet))):
             if getattr(self, key) not in allowed:
                 raise ValueError(f"unknown {key} {getattr(self, key)!r} ({' | '.join(allowed)})")
+        if self.corner_radius < 0 or (self.corner_radius and self.corner_mesh_size is None):
+            raise ValueError(f"corner_radius: expected a number >= 0 with a corner_mesh_size, "
+                             f"got {self.corner_radius!r} (corner_mesh_size "
+                             f"{self.corner_mesh_size!r})")
         y1, y2 = self.measuring_window
         if not 0 <= y1 < y2 <= self.length:
             raise ValueError(f"window: expected 0 <= y1 < y2 <= {self.length}, got {self.window}")
@@ -198,7 +207,9 @@ def _reduced_state(fields: dict, axial):
 def pore_mesh(params: PoreFEMParameters, comm: MPI.Comm = MPI.COMM_WORLD):
     """(mesh, facet_tags, names) of the pore."""
     return channel_mesh(params.half_width, params.length, params.mesh_size,
-                        params.wall_mesh_size, params.grading_distance, comm=comm)
+                        params.wall_mesh_size, params.grading_distance, comm=comm,
+                        corner_mesh_size=params.corner_mesh_size,
+                        corner_radius=params.corner_radius)
 
 
 def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
@@ -281,15 +292,39 @@ def velocity_grid(mesh, velocity, half_width: float, length: float, points: tupl
     return x, y, values[:, 0].reshape(X.shape), values[:, 1].reshape(X.shape)
 
 
-def jet_strength(grid: dict) -> tuple[float, float]:
-    """(max over the grid's heights y of v_y(0, y) / <v_y>(y), the height of that maximum),
-    the mean by Simpson's rule across the pore: 1.5 for Poiseuille flow, larger for a
-    jet (the grid's middle column is x = 0: an odd nx)."""
-    x, v_y = grid["x"], grid["v_y"]
-    mean = simpson(v_y, x=x, axis=1) / (x[-1] - x[0])
-    rows = np.flatnonzero(np.abs(mean) > 1e-12 * np.abs(mean).max())  # not the closed end
-    ratio = v_y[rows, len(x) // 2] / mean[rows]
-    return float(ratio.max()), float(grid["y"][rows[np.argmax(ratio)]])
+def measure_jet(mesh, velocity, params: PoreFEMParameters) -> dict[str, float]:
+    """The jet of the module docstring, on two fine lines (``params.jet_points``):
+
+        jet_strength = max_y v_y(0, y) / u(y),   u(y) = <v_y>(y) = g y + v0,
+        jet_height   = y*, the height of that maximum (on n_y heights l k/n_y, k = 1..n_y),
+        jet_width    = x_+ - x_-,   v_y(x_+-, y*) = u(y*) + (v_y(0, y*) - u(y*))/2,
+
+    the full width at half of the peak's excess over the mean: x_- < 0 < x_+ are the
+    crossings of that level nearest the midline on n_x points across (linear between
+    them). The mean u is the mass balance's (div v = g, no flux through the walls, v0
+    in at y = 0), not a quadrature of a profile the jet may be narrower than. Poiseuille
+    flow gives 1.5 and 2L/sqrt(6) = 0.816 L."""
+    L, length = params.half_width, params.length
+    along, across = params.jet_points
+    inset = 1e-9 * max(L, length)  # keep the end points inside the mesh
+    y = length * np.arange(1, along + 1) / along - inset
+    mean = params.growth_rate * y + (0.0 if params.drive == "dead_end" else params.mean_inflow)
+    ratio = sample(mesh, velocity, np.column_stack([np.zeros(along), y]))[:, 1] / mean
+    peak = int(np.argmax(ratio))
+    x = np.linspace(-L + inset, L - inset, across)
+    v_y = sample(mesh, velocity, np.column_stack([x, np.full(across, y[peak])]))[:, 1]
+    excess = v_y / mean[peak] - 1 - (ratio[peak] - 1) / 2  # > 0 inside the half width
+    middle = int(np.argmin(np.abs(x)))
+    crossings = []
+    for step in (-1, 1):  # walk out from the midline to the first sign change
+        k = middle
+        while 0 <= k + step < across and excess[k + step] > 0:
+            k += step
+        j = k + step
+        crossings.append(x[k] if not 0 <= j < across else
+                         x[k] + (x[j] - x[k]) * excess[k] / (excess[k] - excess[j]))
+    return {"jet_strength": float(ratio[peak]), "jet_height": float(y[peak]),
+            "jet_width": float(crossings[1] - crossings[0])}
 
 
 def solve_pore_fem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
@@ -300,8 +335,8 @@ def solve_pore_fem(params: PoreFEMParameters, reduced: PoreSolution | None = Non
     (= ``reduced.permeability``), ``reduced_k_stress``, ``profile_x``,
     ``profile`` (v_y/<v_y> at mid-window), ``reduced_profile_x`` (= the collocation
     nodes x >= 0) and ``reduced_profile`` (v_y/<v_y> there), ``grid`` (the velocity
-    on a grid, :func:`velocity_grid`), ``jet_strength`` and ``jet_height``
-    (:func:`jet_strength`), ``dofs``,
+    on a grid, :func:`velocity_grid`), ``jet_strength``, ``jet_height`` and ``jet_width``
+    (:func:`measure_jet`), ``dofs``,
     ``newton_iterations``, and the FEM Functions ``velocity``, ``pressure``, ``stress``
     (for the caller's outputs)."""
     problem, reduced = pore_problem(params, reduced, comm, mesh, start)
@@ -315,7 +350,6 @@ def solve_pore_fem(params: PoreFEMParameters, reduced: PoreSolution | None = Non
     grid = dict(zip(("x", "y", "v_x", "v_y"),
                     velocity_grid(mesh, result.velocity, params.half_width, params.length,
                                   params.grid_points)))
-    jet, jet_height = jet_strength(grid)
     return {
         **permeabilities,
         "k0": darcy_permeability(params.half_width, params.viscosity, params.slip),
@@ -323,7 +357,7 @@ def solve_pore_fem(params: PoreFEMParameters, reduced: PoreSolution | None = Non
         "reduced_k_stress": reduced_stress_permeability(reduced),
         "profile_x": profile_x, "profile": profile,
         "reduced_profile_x": reduced.x, "reduced_profile": reduced.velocity_profile,
-        "grid": grid, "jet_strength": jet, "jet_height": jet_height,
+        "grid": grid, **measure_jet(mesh, result.velocity, params),
         "dofs": result.dofs,
         "newton_iterations": int(result.diagnostics["newton_iterations"].sum()),
         "velocity": result.velocity, "pressure": result.pressure, "stress": result.stresses[0],
@@ -378,20 +412,27 @@ def continue_pore_fem(params: PoreFEMParameters, branch: list[PoreSolution],
     return continued.solutions, None if continued.complete else str(continued.failure)
 
 
-def run_pore_fem(config, context: RunContext) -> RunResult:
-    """The 2-D pore by the FEM, fed by the reduced model's developed state and started
-    from it or from the FEM's own continuation in g tau (``porous.start``)."""
-
+def pore_fem_parameters(config) -> PoreFEMParameters:
+    """The pore of a study's ``porous:`` section (``geometry: pore``)."""
     section, mesh = config.porous, config.porous.mesh
     mode = config.material.to_material().modes[0]
-    branch, summary, groups = reduced_branch(config)
-    parameters = PoreFEMParameters(
+    return PoreFEMParameters(
         half_width=section.half_width, length=mesh.length, viscosity=mode.viscosity,
         relaxation_time=mode.relaxation_time, slip=section.slip,
         growth_rate=config.growth.expression.value(), mean_inflow=section.mean_inflow,
         drive=section.drive, outlet=section.outlet, mesh_size=mesh.size,
-        wall_mesh_size=mesh.wall_size, reduced_points=section.points,
+        wall_mesh_size=mesh.wall_size, corner_mesh_size=mesh.corner_size,
+        corner_radius=mesh.corner_radius or 0.0, reduced_points=section.points,
         stress_formulation=section.fem.stress_formulation, devss=section.fem.devss)
+
+
+def run_pore_fem(config, context: RunContext) -> RunResult:
+    """The 2-D pore by the FEM, fed by the reduced model's developed state and started
+    from it or from the FEM's own continuation in g tau (``porous.start``)."""
+
+    section = config.porous
+    branch, summary, groups = reduced_branch(config)
+    parameters = pore_fem_parameters(config)
     comm = context.comm or MPI.COMM_WORLD
     k0 = summary["k0"]
     if section.start == "continuation":
@@ -418,7 +459,7 @@ def run_pore_fem(config, context: RunContext) -> RunResult:
                     "k_multiplier_vs_reduced": abs(summary["k_multiplier"] /
                                                    summary["reduced_k_multiplier"] - 1),
                     "k_stress_vs_reduced": abs(summary["k_stress"] / summary["reduced_k_stress"] - 1),
-                    "jet_strength": result["jet_strength"], "jet_height": result["jet_height"],
+                    **{name: result[name] for name in ("jet_strength", "jet_height", "jet_width")},
                     "dofs": result["dofs"], "newton_iterations": result["newton_iterations"]})
     groups["profiles"] = {"x": result["profile_x"], "v_y_over_mean": result["profile"],
                           "reduced_x": result["reduced_profile_x"],

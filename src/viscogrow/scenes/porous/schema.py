@@ -46,12 +46,23 @@ class GrainsSection(_Base):
 class PoreMeshSection(_Base):
     """``porous.mesh:`` the FEM's cell |x| < L (``porous.half_width``), 0 < y < ``length``;
     element sizes as in every scene's ``mesh:``: ``size`` inside, ``wall_size`` at the
-    walls x = +-L (pore), ``grain_size`` on the grains (default size/4)."""
+    walls x = +-L (pore), ``grain_size`` on the grains (default size/4); the pore's
+    ``corner_size`` within ``corner_radius`` (default 0) of the point (0, length) where
+    the midline meets the outlet, graded to ``size`` over the next L (the jet's corner;
+    the mesh is then mirror-symmetric, :func:`viscogrow.geometry.channel_mesh`)."""
 
     length: PositiveNumber = 4.0
     size: PositiveNumber = 0.25
     wall_size: Optional[PositiveNumber] = None
     grain_size: Optional[PositiveNumber] = None
+    corner_size: Optional[PositiveNumber] = None
+    corner_radius: Optional[NonNegativeNumber] = None
+
+    @model_validator(mode="after")
+    def _radius_needs_a_size(self) -> "PoreMeshSection":
+        if self.corner_radius is not None and self.corner_size is None:
+            raise ValueError("corner_radius: needs corner_size, the element size near the corner")
+        return self
 
 
 class PoreFEMSection(_Base):
@@ -142,6 +153,9 @@ def _unused_keys(config) -> dict[str, str]:
                      for key in ("drive", "outlet", "start")})
         if grains:
             keys["porous.mesh.wall_size"] = "the grain cell's walls take mesh.size"
+            keys.update({f"porous.mesh.{key}": "the grain cell has no jet corner "
+                         "(mesh.grain_size refines at the grains)"
+                         for key in ("corner_size", "corner_radius")})
     return keys
 
 
