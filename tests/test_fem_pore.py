@@ -166,7 +166,7 @@ def test_continuation_reaches_the_jet_where_the_reduced_start_fails():
 
     Where both starts converge they find the same discrete solution (g tau = 0.1: k to
     1e-8, the Newton tolerance). At g tau = 0.4 the flow leaves the cavity in a jet:
-    v_y(0, y)/<v_y> rises from the developed 1.48 to 3.9 at the open end (growing Stokes,
+    v_y(0, y)/<v_y> rises from the developed 1.48 to 4.0 at the open end (growing Stokes,
     g tau = 0: 1.54 at most, the open end's own disturbance of 1.5); bounds 3 and 1.6."""
     params = PoreFEMParameters(drive="dead_end", outlet="traction_free", length=8.0,
                                mean_inflow=0.0, mesh_size=0.25)

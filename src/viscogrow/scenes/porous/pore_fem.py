@@ -68,14 +68,28 @@ model's (benchmarks/bench_pore_limit.py). The developed profiles carry no jet:
 v_y/<v_y> at the midline is 1.4984, 1.4875, 1.4686 at g tau = 0.1, 0.3, 0.49, the
 reduced values to 3e-4.
 
-The jet is an end effect: in the dead-end cavity (l = 8L, traction-free open end)
-the midline speed rises towards the open end, where the midline strand's axial
-tension must vanish, to v_y(0, y)/<v_y> = 3.9 at g tau = 0.5 (1.54 for growing
-Stokes), the "fast lane" of the SI's fig:jet (:func:`jet_strength`): its peak moves by
-a few percent under refinement (3.80, 3.94 at g tau = 0.3 on L/4, L/8) while it narrows
-below the grid's 0.1L, the strand meeting the free end being a singular point. From the
-reduced fields Newton converges there only up to g tau = 0.15 (they are the
-developed state, not the flow at the ends); :func:`continue_pore_fem` reaches 0.5.
+The jet is an end effect: in the dead-end cavity (l = 8L, traction-free open end) the
+midline speed rises towards the open end, where the midline strand's axial tension must
+vanish (sigma_yy = S_yy - p = 0), the "fast lane" of the SI's fig:jet. :func:`measure_jet`
+measures it on two fine lines (not on the figure's grid):
+
+    J  = max_y v_y(0, y) / u(y),   u(y) = <v_y>(y) = g y + v0 (the mass balance),
+    y* = the height of that maximum,
+    w  = x_+ - x_-,   v_y(x_+-, y*) = u(y*) + (v_y(0, y*) - u(y*)) / 2,
+
+the strength, its height and the full width at half of the peak's excess over the mean
+(Poiseuille flow: 3/2 and 2L/sqrt(6)). Beyond growing Stokes it does not converge under
+refinement at the corner (0, l) (``corner_mesh_size``; benchmarks/bench_jet.py, README):
+from level to level J and w scatter without a trend, the mark of an unresolved singular
+stress rather than of a smooth discretisation error. The corner is where the stagnation
+strand A = A(0) - K |x|^p (exponent p, not the pressure) meets the free end, and in the
+jet the midline is stretched beyond the coil-stretch bound, tau (dv_y/dy - g/2) > 1/2,
+so that the strand's local exponent (1 - 2 tau (dv_y/dy - g/2)) / (tau (dv_y/dy - g)) is
+negative there (the stress near x = 0 is bounded only by the finite time the fluid
+takes to cross the jet); at high g tau the developed strand is itself a cusp (p -> 0 at
+the end of the branch), which no mesh resolves. From the reduced fields Newton converges
+there only up to g tau = 0.15 (they are the developed state, not the flow at the ends);
+:func:`continue_pore_fem` reaches 0.5 on the bundled study's mesh.
 """
 from __future__ import annotations
 
