@@ -15,10 +15,11 @@ singular point of the jet, :mod:`viscogrow.scenes.porous.pore_fem`): size
 ``corner_mesh_size`` within ``corner_radius`` of it, growing linearly to ``mesh_size``
 over the next ``grading_distance`` (the smallest of the sizes wins). Such a mesh is
 mirror-symmetric about x = 0, as a symmetric flow is: Gmsh meshes the half x > 0 and
-maps it to x < 0 (a periodic surface under x -> -x), so x = 0 is a mesh line. The layer's mesh is structured (Gmsh
-transfinite, alternating diagonals): a layer that thickens e^{g t} at fixed length
-stretches its cells across, so they start flat (``cells_along`` x ``cells_across``)
-and may end tall without any cell degenerating (``fem/mesh_motion.py``).
+maps it to x < 0 (a periodic surface under x -> -x), so x = 0 is a mesh line. The
+layer's mesh is structured (Gmsh transfinite, alternating diagonals): a layer that
+thickens e^{g t} at fixed length stretches its cells across, so they start flat
+(``cells_along`` x ``cells_across``) and may end tall without any cell degenerating
+(``fem/mesh_motion.py``).
 """
 from __future__ import annotations
 
