@@ -22,13 +22,14 @@ M^{-1} F K_S^{-1} (``forms.velocity_transport_forms``; a petsc4py PC composed of
 solves and a product, :class:`CommutatorPC`), K_S the eta_eff viscous operator plus the
 present stresses' upper-convected and transport terms (``forms.elastic_stiffness``).
 Where the flow is uniform the approximation is exact and the outer iteration ends in
-three steps, so the block solves must be exact to well below the outer rtol (1e-13),
-or Newton takes an extra iteration: the stiffness K_S (not symmetric) by MUMPS, the
-mass M by conjugate gradients with Jacobi, the stress block by GMRES with block-Jacobi
-ILU; the iterative two are what lets two ranks beat one (MUMPS on them did not). On the
-channel its Krylov count stays bounded as h halves at fixed dt; on the viscoelastic pore
-(no-slip walls, stress boundary layers) it converges, but its count grows with 1/h (the
-measurements: benchmarks/bench_fem_solver.py, README "FEM solver").
+three steps, so the block solves must be exact to well below the outer rtol, or Newton
+takes an extra iteration: the stiffness K_S (not symmetric) and the mass M factored by
+MUMPS, the stress block by GMRES with block-Jacobi ILU to 1e-13 (on the stress block,
+MUMPS made two ranks slower than one; conjugate gradients on M, even to 1e-13, doubled
+the outer count on the finest channel mesh). On the channel its Krylov count stays
+bounded as h halves at fixed dt; on the viscoelastic pore (no-slip walls, stress boundary
+layers) it converges, but its count grows with 1/h (the measurements:
+benchmarks/bench_fem_solver.py, README "FEM solver").
 ``mumps`` stays the default of :class:`~viscogrow.fem.problem.FEMProblem`.
 
 ``petsc_options`` go verbatim into the solver's options prefix and override
@@ -65,15 +66,14 @@ FIELDSPLIT = {
 }
 
 # FIELDSPLIT with the velocity block's Schur complement by the transport commutator;
-# block solves exact to 1e-13 (newton.py docstring)
-_EXACT = {"ksp_rtol": 1e-13, "ksp_max_it": 1000}
+# blocks solved exactly (newton.py docstring)
+_LU = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
 COMMUTATOR = {
     **{key: value for key, value in FIELDSPLIT.items() if not key.startswith("fieldsplit_")},
     **{f"fieldsplit_{block}_{key}": value for block, options in (
-        ("stress", {"ksp_type": "gmres", "pc_type": "bjacobi", "sub_pc_type": "ilu", **_EXACT}),
-        ("velocity_stiffness", {"ksp_type": "preonly", "pc_type": "lu",
-                                "pc_factor_mat_solver_type": "mumps"}),
-        ("velocity_mass", {"ksp_type": "cg", "pc_type": "jacobi", **_EXACT}))
+        ("stress", {"ksp_type": "gmres", "pc_type": "bjacobi", "sub_pc_type": "ilu",
+                    "ksp_rtol": 1e-13, "ksp_max_it": 1000}),
+        ("velocity_stiffness", _LU), ("velocity_mass", _LU))
        for key, value in options.items()},
     "fieldsplit_velocity_ksp_type": "preonly", "fieldsplit_velocity_pc_type": "none",
     "fieldsplit_pressure_ksp_type": "preonly", "fieldsplit_pressure_pc_type": "jacobi",
