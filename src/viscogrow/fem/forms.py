@@ -342,7 +342,7 @@ def velocity_transport_forms(w, eta_s, modes, time):
     return transport, ufl.dot(u, w_v) * ufl.dx
 
 
-def elastic_stiffness(u, w_v, v, modes, mode_stresses, time):
+def elastic_stiffness(u, w_v, modes, mode_stresses, time):
     """The velocity stiffness's part from the stresses already present (``commutator``).
 
     Linearised in v, mode i's equation is driven by
@@ -396,7 +396,7 @@ def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, mode_st
     P += 2 * eta_eff * ufl.inner(ufl.sym(ufl.grad(u)), ufl.sym(ufl.grad(w_v))) * ufl.dx
     P += -p * q / eta_eff * ufl.dx
     if problem.linear_solver == "commutator":
-        P += elastic_stiffness(u, w_v, ufl.split(w)[VELOCITY], modes, mode_stresses, time)
+        P += elastic_stiffness(u, w_v, modes, mode_stresses, time)
     if problem.drag:
         P += _constant(problem.mesh, problem.drag) * ufl.dot(u, w_v) * ufl.dx
     for boundary, condition in boundaries:
