@@ -10,7 +10,9 @@ symmetric by construction. Boundaries: ``inlet`` (x = -upstream), ``outlet``
 Element sizes: ``cylinder_size`` on the cylinder, growing linearly to ``size`` over
 a distance R; ``wake_size`` in the wake strip R <= x <= R + wake_length,
 y <= R/2, where the polymer stress of the stagnation strand behind the cylinder is
-thin; ``size`` elsewhere (the smallest of the three wins).
+thin; optionally ``near_size`` within ``near_distance`` of the cylinder (the gap to the
+wall and the flow just up- and downstream, where the stresses vary over R), growing
+to ``size`` over the next R; ``size`` elsewhere (the smallest wins).
 """
 from __future__ import annotations
 
@@ -21,19 +23,20 @@ from viscogrow.geometry.gmsh_io import MESHING_RANK, gmsh_session, model_to_mesh
 
 def confined_cylinder_mesh(radius: float, half_width: float, upstream: float, downstream: float,
                            size: float, cylinder_size: float, wake_size: float,
-                           wake_length: float, comm: MPI.Comm = MPI.COMM_WORLD):
+                           wake_length: float, near_size: float | None = None,
+                           near_distance: float = 0.0, comm: MPI.Comm = MPI.COMM_WORLD):
     """(mesh, facet_tags, names) of the half channel (module docstring)."""
     if not 0 < radius < half_width:
         raise ValueError(f"radius: expected 0 < R < H = {half_width:g}, got {radius:g}")
     with gmsh_session(comm) as gmsh:
         if comm.rank == MESHING_RANK:
             _half_channel(gmsh, radius, half_width, upstream, downstream, size,
-                          cylinder_size, wake_size, wake_length)
+                          cylinder_size, wake_size, wake_length, near_size, near_distance)
         return model_to_mesh(gmsh, comm, gdim=2)
 
 
 def _half_channel(gmsh, radius, half_width, upstream, downstream, size, cylinder_size,
-                  wake_size, wake_length) -> None:
+                  wake_size, wake_length, near_size, near_distance) -> None:
     gmsh.model.add("cylinder")
     occ = gmsh.model.occ
     box = occ.addRectangle(-upstream, 0.0, 0.0, upstream + downstream, half_width)
@@ -79,8 +82,17 @@ def _half_channel(gmsh, radius, half_width, upstream, downstream, size, cylinder
     field.setNumber(wake, "YMin", 0.0)
     field.setNumber(wake, "YMax", radius / 2)
     field.setNumber(wake, "Thickness", radius / 2)   # grade to size over R/2
+    sizes = [near_cylinder, wake]
+    if near_size is not None:
+        around = field.add("Threshold")
+        field.setNumber(around, "InField", distance)
+        field.setNumber(around, "SizeMin", near_size)
+        field.setNumber(around, "SizeMax", size)
+        field.setNumber(around, "DistMin", near_distance)
+        field.setNumber(around, "DistMax", near_distance + radius)
+        sizes.append(around)
     smallest = field.add("Min")
-    field.setNumbers(smallest, "FieldsList", [near_cylinder, wake])
+    field.setNumbers(smallest, "FieldsList", sizes)
     field.setAsBackgroundMesh(smallest)
     gmsh.option.setNumber("Mesh.MeshSizeMax", size)
     gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)

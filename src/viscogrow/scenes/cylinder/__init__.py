@@ -40,7 +40,8 @@ def parameters(config):
         weissenberg_step=section.weissenberg_step,
         continuation_retries=section.continuation_retries, mesh_size=mesh.size,
         cylinder_mesh_size=mesh.cylinder_size, wake_mesh_size=mesh.wake_size,
-        wake_length=mesh.wake_length, stress_formulation=section.fem.stress_formulation,
+        wake_length=mesh.wake_length, near_mesh_size=mesh.near_size,
+        near_distance=mesh.near_distance, stress_formulation=section.fem.stress_formulation,
         stress_family=section.fem.stress_family, devss=section.fem.devss,
         wake_points=section.wake_points)
 

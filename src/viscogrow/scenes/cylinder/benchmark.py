@@ -62,6 +62,8 @@ class CylinderParameters:
     cylinder_mesh_size: float = 0.05
     wake_mesh_size: float = 0.1
     wake_length: float = 10.0
+    near_mesh_size: float | None = None   # within near_distance of the cylinder (None: size)
+    near_distance: float = 3.0
     stress_formulation: str = "stress"
     stress_family: str = "DG"         # "DG" (upwind fluxes) | "CG" (SUPG)
     devss: bool = True                # DEVSS-G (viscogrow.fem.forms; README: the default)
@@ -153,7 +155,7 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
     mesh, facet_tags, names = confined_cylinder_mesh(
         params.radius, params.half_width, params.upstream, params.downstream,
         params.mesh_size, params.cylinder_mesh_size, params.wake_mesh_size,
-        params.wake_length, comm=comm)
+        params.wake_length, params.near_mesh_size, params.near_distance, comm=comm)
     wall = wall_points(mesh, facet_tags, names["cylinder"])
     # quadratic spacing: dense behind the cylinder, where the strand peaks (~1.7R)
     wake_x = params.radius + (params.downstream - params.radius) * np.linspace(

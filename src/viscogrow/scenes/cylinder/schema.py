@@ -2,12 +2,12 @@
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Literal, Optional
 
 from pydantic import Field
 
 from ...fem.problem import CHOICES
-from ...schema import PositiveNumber, Section as _Base, unused_key
+from ...schema import PositiveNumber, Section as _Base, given, unused_key
 
 StressFormulation = Literal[CHOICES["stress_formulation"]]
 StressFamily = Literal[CHOICES["stress_family"]]
@@ -16,12 +16,16 @@ StressFamily = Literal[CHOICES["stress_family"]]
 class MeshSection(_Base):
     """``cylinder.mesh:`` element sizes: ``size`` in the channel, ``cylinder_size`` on the
     cylinder (graded to size over R), ``wake_size`` in the strip R < x < R +
-    ``wake_length``, y < R/2 behind it (:mod:`viscogrow.geometry.cylinder`)."""
+    ``wake_length``, y < R/2 behind it, and optionally ``near_size`` within
+    ``near_distance`` of the cylinder (graded to size over R beyond;
+    :mod:`viscogrow.geometry.cylinder`)."""
 
     size: PositiveNumber = 0.25
     cylinder_size: PositiveNumber = 0.05
     wake_size: PositiveNumber = 0.1
     wake_length: PositiveNumber = 10.0
+    near_size: Optional[PositiveNumber] = None
+    near_distance: PositiveNumber = 3.0
 
 
 class FEMSection(_Base):
@@ -82,6 +86,12 @@ def check(config) -> tuple[str, str] | None:
     if section.fem.stress_family == "CG" and section.fem.stress_formulation != "stress":
         return "cylinder.fem.stress_formulation", ("expected stress with CG stresses "
                                                    "(log_conformation needs DG)")
+    mesh = section.mesh
+    if mesh.near_size is None and given(mesh, "near_distance"):
+        return "cylinder.mesh.near_distance", "needs cylinder.mesh.near_size, the element size there"
+    if mesh.near_size is not None and not mesh.near_size < mesh.size:
+        return "cylinder.mesh.near_size", (f"expected < cylinder.mesh.size = {mesh.size:g} "
+                                           f"(a refinement), got {mesh.near_size:g}")
     if section.continuation_retries < 0:
         return "cylinder.continuation_retries", "expected an integer >= 0"
     if section.wake_points < 2:
