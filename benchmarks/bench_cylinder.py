@@ -2,10 +2,12 @@
 published values, the end of each branch and its cost. One command:
 
     .venv/bin/python benchmarks/bench_cylinder.py [--quick] [--method K] [--weissenberg 0.9]
+                                                  [--meshes 3,4]
     .venv/bin/python benchmarks/bench_cylinder.py --stabilisation [--meshes 0,1,2]
                                                   [--methods 0,1] [--weissenberg 2]
 
-Each mesh (channel / cylinder / wake element sizes) is continued from Wi = 0 in steps
+Each mesh of :data:`MESHES` (channel / cylinder / wake element sizes, and on the
+finest the size within 3R of the cylinder) is continued from Wi = 0 in steps
 of 0.1 (scene ``cylinder``'s solver, :func:`viscogrow.scenes.cylinder.benchmark.solve_cylinder`)
 to ``--weissenberg`` or to where its branch ends. The table has one row per Wi and one
 column per mesh; below it, per mesh: dofs, the largest Wi reached, wall time and
@@ -33,7 +35,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 from viscogrow.reference import CONFINED_CYLINDER_DRAG  # noqa: E402
 from viscogrow.scenes.cylinder.benchmark import CylinderParameters, solve_cylinder  # noqa: E402
 
-MESHES = [(0.5, 0.1, 0.2), (0.25, 0.05, 0.1), (0.25, 0.025, 0.05), (0.125, 0.025, 0.05)]
+# element sizes (channel, cylinder, wake[, near: within 3R of the cylinder])
+MESHES = [(0.5, 0.1, 0.2), (0.25, 0.05, 0.1), (0.25, 0.025, 0.05), (0.125, 0.025, 0.05),
+          (0.125, 0.0125, 0.025, 0.0625)]
 # (name, CylinderParameters options) of the stabilisation table
 METHODS = [
     ("DG stress", {"devss": False}),
@@ -45,6 +49,17 @@ METHODS = [
 ]
 
 
+def mesh_options(mesh) -> dict:
+    """CylinderParameters options of a MESHES entry."""
+    size, cylinder, wake, *near = mesh
+    return {"mesh_size": size, "cylinder_mesh_size": cylinder, "wake_mesh_size": wake,
+            **({"near_mesh_size": near[0], "near_distance": 3.0} if near else {})}
+
+
+def label(mesh) -> str:
+    return " / ".join(f"{size:g}" for size in mesh)
+
+
 def stabilisation_table(meshes, end: float, methods) -> None:
     print(f"continued to Wi = {end:g} in steps of 0.1 (ends located to 0.0125)")
     print("| method | mesh | dofs | largest Wi | K(0.6) | K(0.9) | wall [s] | Newton its | "
@@ -52,29 +67,28 @@ def stabilisation_table(meshes, end: float, methods) -> None:
     print("|---" * 9 + "|")
     branches = {}
     for name, options in methods:
-        for size, cylinder, wake in meshes:
+        for mesh in meshes:
             start = time.perf_counter()
-            branch = solve_cylinder(CylinderParameters(
-                mesh_size=size, cylinder_mesh_size=cylinder, wake_mesh_size=wake,
-                weissenberg=end, **options))
+            branch = solve_cylinder(CylinderParameters(**mesh_options(mesh), weissenberg=end,
+                                                       **options))
             wall = time.perf_counter() - start
             drag = dict(zip(np.round(branch.weissenberg, 6), branch.drag_coefficient))
             newton = int(branch.newton_iterations.sum())
             cells = [f"{drag[wi]:.3f}" if wi in drag else "-" for wi in (0.6, 0.9)]
-            print(f"| {name} | {size:g} / {cylinder:g} / {wake:g} | {branch.dofs} | "
+            print(f"| {name} | {label(mesh)} | {branch.dofs} | "
                   f"{branch.weissenberg[-1]:.4g} | {cells[0]} | {cells[1]} | {wall:.0f} | "
                   f"{newton} | {wall / max(newton, 1):.2f} |", flush=True)
-            branches[name, size, cylinder, wake] = drag
+            branches[name, mesh] = drag
     for name, _ in methods:
         print(f"\nK(Wi), {name}")
-        drag_table(meshes, [branches[(name, *mesh)] for mesh in meshes])
+        drag_table(meshes, [branches[name, mesh] for mesh in meshes])
 
 
 def drag_table(meshes, branches) -> None:
     """K per Wi (rows: the 0.1 grid and the published Wi) and mesh (columns)."""
     grid = sorted(wi for wi in set().union(*branches) | set(CONFINED_CYLINDER_DRAG)
                   if wi in CONFINED_CYLINDER_DRAG or abs(10 * wi - round(10 * wi)) < 1e-9)
-    print("| Wi | " + " | ".join(f"{s:g} / {c:g} / {w:g}" for s, c, w in meshes) + " | published |")
+    print("| Wi | " + " | ".join(label(mesh) for mesh in meshes) + " | published |")
     print("|---" * (len(meshes) + 2) + "|")
     for wi in grid:
         cells = [f"{branch[wi]:.3f}" if wi in branch else "" for branch in branches]
@@ -88,24 +102,26 @@ def main() -> None:
     parser.add_argument("--method", type=int, default=1, help="an index into METHODS")
     parser.add_argument("--weissenberg", type=float, default=0.9)
     parser.add_argument("--stabilisation", action="store_true")
-    parser.add_argument("--meshes", default="0,1,2", help="indices into the meshes")
+    parser.add_argument("--meshes", default=None,
+                        help="indices into MESHES (default: all; --stabilisation: 0,1,2)")
     parser.add_argument("--methods", default=None,
                         help="comma-separated indices into the stabilisation methods")
     args = parser.parse_args()
     if args.stabilisation:
         methods = (METHODS if args.methods is None
                    else [METHODS[int(k)] for k in args.methods.split(",")])
-        stabilisation_table([MESHES[int(k)] for k in args.meshes.split(",")], args.weissenberg,
+        stabilisation_table([MESHES[int(k)] for k in (args.meshes or "0,1,2").split(",")],
+                            args.weissenberg,
                             methods)
         return
-    meshes = MESHES[:2] if args.quick else MESHES
+    meshes = (MESHES[:2] if args.quick else MESHES if args.meshes is None
+              else [MESHES[int(k)] for k in args.meshes.split(",")])
     end = 0.6 if args.quick else args.weissenberg
     branches, costs = [], []
-    for size, cylinder, wake in meshes:
+    for mesh in meshes:
         start = time.perf_counter()
-        branch = solve_cylinder(CylinderParameters(
-            mesh_size=size, cylinder_mesh_size=cylinder, wake_mesh_size=wake, weissenberg=end,
-            **METHODS[args.method][1]))
+        branch = solve_cylinder(CylinderParameters(**mesh_options(mesh), weissenberg=end,
+                                                   **METHODS[args.method][1]))
         costs.append((branch.dofs, time.perf_counter() - start, int(branch.newton_iterations.sum()),
                       branch.failure))
         branches.append(dict(zip(np.round(branch.weissenberg, 6), branch.drag_coefficient)))
@@ -114,8 +130,8 @@ def main() -> None:
     print()
     print("| mesh | dofs | largest Wi | wall [s] | Newton its | end |")
     print("|---|---|---|---|---|---|")
-    for (size, cylinder, wake), branch, (dofs, wall, newton, failure) in zip(meshes, branches, costs):
-        print(f"| {size:g} / {cylinder:g} / {wake:g} | {dofs} | {max(branch):g} | {wall:.0f} | "
+    for mesh, branch, (dofs, wall, newton, failure) in zip(meshes, branches, costs):
+        print(f"| {label(mesh)} | {dofs} | {max(branch):g} | {wall:.0f} | "
               f"{newton} | {failure or 'reached'} |")
 
 

@@ -40,6 +40,12 @@ CORPUS = [
      "time: not used here"),
     ("cylinder-too-big", "scene: cylinder\ngrowth: {rate: 0}\ncylinder: {radius: 2.5}\n", [],
      "cylinder.radius: expected R < half_width = 2"),
+    ("near-distance-without-size", "scene: cylinder\ngrowth: {rate: 0}\n"
+     "cylinder: {mesh: {near_distance: 2}}\n", [],
+     "cylinder.mesh.near_distance: needs cylinder.mesh.near_size"),
+    ("near-size-not-finer", "scene: cylinder\ngrowth: {rate: 0}\n"
+     "cylinder: {mesh: {size: 0.25, near_size: 0.5}}\n", [],
+     "cylinder.mesh.near_size: expected < cylinder.mesh.size = 0.25"),
     ("cg-log-conformation-cylinder", "scene: cylinder\ngrowth: {rate: 0}\nmaterial: {eta: 0.41, "
      "tau: 0.5, solvent_viscosity: 0.59}\ncylinder: {fem: {stress_family: CG, "
      "stress_formulation: log_conformation}}\n", [],

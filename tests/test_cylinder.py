@@ -83,3 +83,27 @@ def test_two_ranks_give_the_serial_drag(tmp_path):
         run_one, run_two = (h5["runs/0"] if "runs/0" in h5 else h5 for h5 in (one, two))
         np.testing.assert_allclose(run_two["wake/S_xx"][()], run_one["wake/S_xx"][()],
                                    rtol=1e-6, atol=1e-8)
+
+
+def test_near_size_refines_around_the_cylinder_only():
+    """``near_size`` 0.125 within 2R of the cylinder on a 0.5 channel: the longest edge of
+    the cells whose centroid lies between 1.1R and 2R from the centre (beyond most of the
+    cylinder's own grading to 0.5 over R) is at most 1.5 near_size (measured 0.16),
+    where without the option it is the channel's 0.5 (measured 0.54), and cells beyond
+    near_distance + R keep the channel's size (longest edge > 0.4; measured 0.62)."""
+    from viscogrow import compat
+    from viscogrow.geometry.cylinder import confined_cylinder_mesh
+
+    def longest_edges(**near):
+        mesh, _, _ = confined_cylinder_mesh(1.0, 2.0, 15.0, 30.0, 0.5, 0.1, 0.5, 1.0, **near)
+        points = mesh.geometry.x[compat.cell_nodes(mesh)][:, :, :2]
+        edges = np.linalg.norm(points - np.roll(points, 1, axis=1), axis=2).max(axis=1)
+        radius = np.linalg.norm(points.mean(axis=1), axis=1)
+        return edges, radius
+
+    edges, radius = longest_edges(near_size=0.125, near_distance=2.0)
+    ring = (radius > 1.1) & (radius < 2.0)
+    assert edges[ring].max() < 1.5 * 0.125, edges[ring].max()
+    assert edges[radius > 4.0].max() > 0.4
+    plain_edges, plain_radius = longest_edges()
+    assert plain_edges[(plain_radius > 1.1) & (plain_radius < 2.0)].max() > 0.4
