@@ -24,6 +24,14 @@ the jet is resolved, where they do not the difference between the two finest lev
 against r, is the local law of the mesh error (its log-log slope, printed, says whether
 it is confined to the corner).
 
+The third table is the axial polymer stress across the jet, S_yy(x, l - r) at r = L/8 and
+L/2 below the corner, at x = 0 and x/L = 2^-7 ... 2^-1 on every mesh, and its local
+exponent d ln S_yy / d ln x between neighbouring x on the finest level. The stagnation
+strand of the upper-convected Maxwell fluid, S_yy ~ A(0) + K |x|^p, has
+p = (1 - 2 tau (e - g/2)) / (tau (e - g)) for a midline stretching rate e = dv_y/dy: negative
+beyond the coil-stretch bound tau (e - g/2) = 1/2, a stress that grows towards x = 0 as
+|x|^p down to the mesh, so that its peak S_yy(0) keeps growing as h_c halves.
+
     .venv/bin/python benchmarks/bench_jet.py [--quick]   # --quick: h_c = L/8, L/16 only
 """
 from __future__ import annotations
@@ -47,6 +55,8 @@ STUDY = Path(__file__).resolve().parents[1] / "configs" / "porous-jet.yaml"
 GTAU = (0.3, 0.5)
 CORNER_RADIUS = 0.25          # in units of L
 DISTANCES = (0.0, 1 / 32, 1 / 16, 1 / 8, 1 / 4, 1 / 2)   # r / L below the corner
+ACROSS_HEIGHTS = (1 / 8, 1 / 2)                           # r / L of the stress cuts
+ACROSS = np.concatenate([[0.0], 2.0 ** np.arange(-7, 0)])   # x / L along them
 
 
 def run_level(config, corner_size: float | None) -> dict:
@@ -68,9 +78,12 @@ def run_level(config, corner_size: float | None) -> dict:
         if gtau in GTAU:
             mesh = result["velocity"].function_space.mesh
             midline = sample(mesh, result["velocity"], np.column_stack([0 * y, y]))[:, 1]
+            cuts = [np.column_stack([ACROSS * L, np.full(ACROSS.size, length - r * L)])
+                    for r in ACROSS_HEIGHTS]
             at[gtau] = {**{name: result[name] for name in
                            ("jet_strength", "jet_height", "jet_width", "dofs")},
-                        "midline": midline / (params.growth_rate * y)}
+                        "midline": midline / (params.growth_rate * y),
+                        "S_yy": [sample(mesh, result["stress"], cut)[:, 2] for cut in cuts]}
     return {"at": at, "reached": results[-1]["weissenberg"] if results else math.nan,
             "failure": failure, "seconds": seconds}
 
@@ -139,6 +152,22 @@ def main(quick: bool):
             print(f"| {gtau:g} | two finest: difference | "
                   + " | ".join(f"{d:.1e}" for d in difference)
                   + f" | (log-log slope over r > 0: {slope:.2f})")
+
+    print("\naxial polymer stress S_yy(x, l - r) across the jet (last row per cut: the finest "
+          "level's local exponent d ln S_yy / d ln x between neighbouring x)")
+    print("| g tau | r | mesh | " + " | ".join(f"x = {x:g}L" for x in ACROSS) + " |")
+    print("|---" * (3 + ACROSS.size) + "|")
+    for gtau in GTAU:
+        for k, r in enumerate(ACROSS_HEIGHTS):
+            reached = [name for name, run in runs.items() if gtau in run["at"]]
+            for name in reached:
+                print(f"| {gtau:g} | {r:g}L | {name} | "
+                      + " | ".join(f"{v:.4g}" for v in runs[name]["at"][gtau]["S_yy"][k]) + " |")
+            if reached:
+                stress = runs[reached[-1]]["at"][gtau]["S_yy"][k][1:]
+                exponents = np.diff(np.log(np.abs(stress))) / np.diff(np.log(ACROSS[1:]))
+                print(f"| {gtau:g} | {r:g}L | {reached[-1]}: exponent | | | "
+                      + " | ".join(f"{p:.2f}" for p in exponents) + " |")
 
 
 if __name__ == "__main__":
