@@ -24,13 +24,13 @@ the jet is resolved, where they do not the difference between the two finest lev
 against r, is the local law of the mesh error (its log-log slope, printed, says whether
 it is confined to the corner).
 
-The third table is the axial polymer stress across the jet, S_yy(x, l - r) at r = L/8 and
-L/2 below the corner, at x = 0 and x/L = 2^-7 ... 2^-1 on every mesh, and its local
-exponent d ln S_yy / d ln x between neighbouring x on the finest level. The stagnation
-strand of the upper-convected Maxwell fluid, S_yy ~ A(0) + K |x|^p, has
-p = (1 - 2 tau (e - g/2)) / (tau (e - g)) for a midline stretching rate e = dv_y/dy: negative
-beyond the coil-stretch bound tau (e - g/2) = 1/2, a stress that grows towards x = 0 as
-|x|^p down to the mesh, so that its peak S_yy(0) keeps growing as h_c halves.
+The third table is the axial polymer stress across the jet, S_yy(x, l - r) at r = L/32
+and L/8 below the corner (the peak of v_y lies between), at x = 0 and x/L = 2^-7 ... 2^-1,
+on every mesh, with its local exponent d ln S_yy / d ln x between neighbouring x on the
+finest level; the fourth, S_yy along the midline, S_yy(0, l - r) for r/L = 0 and
+2^-9 ... 2^-1, with d ln S_yy / d ln r. A stress singular at the corner would grow
+as a power of r or x there and keep growing as h_c halves; a resolved one agrees
+between levels.
 
     .venv/bin/python benchmarks/bench_jet.py [--quick]   # --quick: h_c = L/8, L/16 only
 """
@@ -55,8 +55,9 @@ STUDY = Path(__file__).resolve().parents[1] / "configs" / "porous-jet.yaml"
 GTAU = (0.3, 0.5)
 CORNER_RADIUS = 0.25          # in units of L
 DISTANCES = (0.0, 1 / 32, 1 / 16, 1 / 8, 1 / 4, 1 / 2)   # r / L below the corner
-ACROSS_HEIGHTS = (1 / 8, 1 / 2)                           # r / L of the stress cuts
+ACROSS_HEIGHTS = (1 / 32, 1 / 8)                          # r / L of the stress cuts
 ACROSS = np.concatenate([[0.0], 2.0 ** np.arange(-7, 0)])   # x / L along them
+ALONG = np.concatenate([[0.0], 2.0 ** np.arange(-9, 0)])    # r / L along the midline
 
 
 def run_level(config, corner_size: float | None) -> dict:
@@ -80,6 +81,8 @@ def run_level(config, corner_size: float | None) -> dict:
             midline = sample(mesh, result["velocity"], np.column_stack([0 * y, y]))[:, 1]
             cuts = [np.column_stack([ACROSS * L, np.full(ACROSS.size, length - r * L)])
                     for r in ACROSS_HEIGHTS]
+            below = length - ALONG * L - 1e-9 * length
+            cuts.append(np.column_stack([0 * below, below]))
             at[gtau] = {**{name: result[name] for name in
                            ("jet_strength", "jet_height", "jet_width", "dofs")},
                         "midline": midline / (params.growth_rate * y),
@@ -168,6 +171,21 @@ def main(quick: bool):
                 exponents = np.diff(np.log(np.abs(stress))) / np.diff(np.log(ACROSS[1:]))
                 print(f"| {gtau:g} | {r:g}L | {reached[-1]}: exponent | | | "
                       + " | ".join(f"{p:.2f}" for p in exponents) + " |")
+
+    print("\naxial polymer stress S_yy(0, l - r) along the midline (last row: the finest level's "
+          "local exponent d ln S_yy / d ln r)")
+    print("| g tau | mesh | " + " | ".join(f"r = {r:.4g}L" for r in ALONG) + " |")
+    print("|---" * (2 + ALONG.size) + "|")
+    for gtau in GTAU:
+        reached = [name for name, run in runs.items() if gtau in run["at"]]
+        for name in reached:
+            print(f"| {gtau:g} | {name} | "
+                  + " | ".join(f"{v:.4g}" for v in runs[name]["at"][gtau]["S_yy"][-1]) + " |")
+        if reached:
+            stress = runs[reached[-1]]["at"][gtau]["S_yy"][-1][1:]
+            exponents = np.diff(np.log(np.abs(stress))) / np.diff(np.log(ALONG[1:]))
+            print(f"| {gtau:g} | {reached[-1]}: exponent | | | "
+                  + " | ".join(f"{p:.2f}" for p in exponents) + " |")
 
 
 if __name__ == "__main__":
