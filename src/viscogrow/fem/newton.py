@@ -28,8 +28,8 @@ MUMPS, the stress block by GMRES with block-Jacobi ILU to 1e-13 (on the stress b
 MUMPS made two ranks slower than one; conjugate gradients on M, even to 1e-13, doubled
 the outer count on the finest channel mesh). On the channel its Krylov count stays
 bounded as h halves at fixed dt; on the viscoelastic pore (no-slip walls, stress boundary
-layers) it converges, but its count grows with 1/h (the measurements:
-benchmarks/bench_fem_solver.py, README "FEM solver").
+layers) it converges, but its count grows with 1/h, and with a traction-free outlet there
+it does not converge (the measurements: benchmarks/bench_fem_solver.py, README "FEM solver").
 ``mumps`` stays the default of :class:`~viscogrow.fem.problem.FEMProblem`.
 
 ``petsc_options`` go verbatim into the solver's options prefix and override
