@@ -6,14 +6,16 @@ continuation in g tau from 0 in steps of 0.025 up to 0.5) on its own uniform mes
 meshes graded at the corner (0, l) where the midline, the stagnation strand, meets the
 open end: corner size h_c = L/8, L/16, L/32, L/64 within r_c = L/4 of it, growing
 linearly to the bulk size over the next L (``PoreFEMParameters.corner_mesh_size``,
-``corner_radius``; these meshes are mirror-symmetric). For g tau = 0.3 and 0.5 the first
+``corner_radius``; these meshes are mirror-symmetric), and then with the bulk refined to
+L/8 at h_c = L/32 and L/64 (the bulk's error reaches the jet). For g tau = 0.3 and 0.5 the first
 table gives the dofs, the jet (:func:`viscogrow.scenes.porous.pore_fem.measure_jet`):
 strength J = max_y v_y(0, y)/<v_y>, its height y*, its width w (full width at half of
 the peak's excess over the mean), the relative changes of J and w from the previous
-corner level, and the wall time of the whole continuation on that mesh (every g tau; a
+corner level at the same bulk size (the first bulk-L/8 row: from bulk L/4 at its h_c),
+and the wall time of the whole continuation on that mesh (every g tau; a
 level whose continuation ends before 0.5 says where).
 
-Observed exponents, from successive corner levels h_c -> h_c/2: the order of J,
+Observed exponents, from successive corner levels h_c -> h_c/2 at bulk L/4: the order of J,
 q = log2(|J(h_c) - J(h_c/2)| / |J(h_c/2) - J(h_c/4)|), meaningful only if the changes
 shrink with one sign; and the width's, beta = log2(w(h_c)/w(h_c/2)): 0 for a resolved
 width, 1 for a width that is the mesh's.
@@ -32,7 +34,7 @@ finest level; the fourth, S_yy along the midline, S_yy(0, l - r) for r/L = 0 and
 as a power of r or x there and keep growing as h_c halves; a resolved one agrees
 between levels.
 
-    .venv/bin/python benchmarks/bench_jet.py [--quick]   # --quick: h_c = L/8, L/16 only
+    .venv/bin/python benchmarks/bench_jet.py [--quick]   # --quick: h_c = L/8, L/16, bulk L/4 only
 """
 from __future__ import annotations
 
@@ -55,17 +57,20 @@ STUDY = Path(__file__).resolve().parents[1] / "configs" / "porous-jet.yaml"
 GTAU = (0.3, 0.5)
 CORNER_RADIUS = 0.25          # in units of L
 DISTANCES = (0.0, 1 / 32, 1 / 16, 1 / 8, 1 / 4, 1 / 2)   # r / L below the corner
+BULK_CORNER_SIZES = (1 / 32, 1 / 64)                       # with the bulk at L/8
 ACROSS_HEIGHTS = (1 / 32, 1 / 8)                          # r / L of the stress cuts
 ACROSS = np.concatenate([[0.0], 2.0 ** np.arange(-7, 0)])   # x / L along them
 ALONG = np.concatenate([[0.0], 2.0 ** np.arange(-9, 0)])    # r / L along the midline
 
 
-def run_level(config, corner_size: float | None) -> dict:
+def run_level(config, corner_size: float | None, bulk_size: float | None = None) -> dict:
     """The continuation on one mesh: its jets at GTAU, the midline profiles there, the
     last g tau reached and the wall time."""
     params = pore_fem_parameters(config)
     if corner_size is not None:
         params = replace(params, corner_mesh_size=corner_size, corner_radius=CORNER_RADIUS)
+    if bulk_size is not None:
+        params = replace(params, mesh_size=bulk_size)
     branch = reduced_branch(config)[0]
     begin = time.perf_counter()
     results, failure = continue_pore_fem(params, branch)
@@ -98,39 +103,52 @@ def change(new: float, old: float | None) -> str:
 def main(quick: bool):
     config = load_study(STUDY).runs[-1].config   # tau = 0.5: the sweep's last run
     corner_sizes = (1 / 8, 1 / 16) if quick else (1 / 8, 1 / 16, 1 / 32, 1 / 64)
-    levels = {"uniform L/4": None, **{f"L/{round(1 / h)}": h for h in corner_sizes}}
+    # name: (corner size, bulk size; None: the study's L/4)
+    levels = {"uniform L/4": (None, None),
+              **{f"L/{round(1 / h)}": (h, None) for h in corner_sizes},
+              **({} if quick else {f"bulk L/8, L/{round(1 / h)}": (h, 1 / 8)
+                                   for h in BULK_CORNER_SIZES})}
     runs = {}
-    for name, size in levels.items():
-        runs[name] = run_level(config, size)
+    for name, (size, bulk) in levels.items():
+        runs[name] = run_level(config, size, bulk)
         run = runs[name]
         note = "" if run["failure"] is None else f"  (ends at g tau = {run['reached']:.4g})"
         print(f"{name}: continuation {run['seconds']:.0f} s{note}", flush=True)
     total = sum(run["seconds"] for run in runs.values())
 
-    print(f"\ndead-end cavity l = 8L, bulk h = L/4, corner refinement within {CORNER_RADIUS:g}L"
-          f" of (0, l); total wall {total / 60:.1f} min")
+    print(f"\ndead-end cavity l = 8L, bulk h = L/4 (L/8 where named), corner refinement within "
+          f"{CORNER_RADIUS:g}L of (0, l); total wall {total / 60:.1f} min")
     print("| g tau | mesh (h_c) | dofs | J | change | y*/L | w/L | change | wall [s] |")
     print("|---|---|---|---|---|---|---|---|---|")
+    # each row's change is from the previous corner level at the same bulk size; the
+    # first bulk-L/8 row's from the bulk-L/4 row with its corner size
+    names = list(levels)
+    compare_with = {}
+    for k, name in enumerate(names[1:], start=1):
+        size, bulk = levels[name]
+        before = names[k - 1]
+        same_bulk = levels[before][1] == bulk and levels[before][0] is not None
+        compare_with[name] = (before if same_bulk else None if bulk is None else
+                              next((n for n, (h, b) in levels.items() if h == size and b is None),
+                                   None))
     for gtau in GTAU:
-        previous = None
         for name, run in runs.items():
             jet = run["at"].get(gtau)
             if jet is None:
                 print(f"| {gtau:g} | {name} | — | not reached (ends at {run['reached']:.4g}) "
                       f"| | | | | {run['seconds']:.0f} |")
-                previous = None
                 continue
-            corner = levels[name] is not None
+            previous = runs[compare_with[name]]["at"].get(gtau) if compare_with.get(name) else None
             print(f"| {gtau:g} | {name} | {jet['dofs']} | {jet['jet_strength']:.4f} | "
                   f"{change(jet['jet_strength'], previous and previous['jet_strength'])} | "
                   f"{jet['jet_height']:.3f} | {jet['jet_width']:.4f} | "
                   f"{change(jet['jet_width'], previous and previous['jet_width'])} | "
                   f"{run['seconds']:.0f} |")
-            previous = jet if corner else None
 
     print("\nobserved exponents over the corner levels (q: order of J; beta: w ~ h_c^beta)")
     for gtau in GTAU:
-        jets = [runs[name]["at"].get(gtau) for name, h in levels.items() if h is not None]
+        jets = [runs[name]["at"].get(gtau) for name, (h, bulk) in levels.items()
+                if h is not None and bulk is None]
         strengths = np.array([j["jet_strength"] if j else np.nan for j in jets])
         widths = np.array([j["jet_width"] if j else np.nan for j in jets])
         steps = np.diff(strengths)
