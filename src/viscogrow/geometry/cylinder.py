@@ -24,7 +24,7 @@ from viscogrow.geometry.gmsh_io import MESHING_RANK, gmsh_session, model_to_mesh
 def confined_cylinder_mesh(radius: float, half_width: float, upstream: float, downstream: float,
                            size: float, cylinder_size: float, wake_size: float,
                            wake_length: float, near_size: float | None = None,
-                           near_distance: float = 0.0, comm: MPI.Comm = MPI.COMM_WORLD):
+                           near_distance: float = 3.0, comm: MPI.Comm = MPI.COMM_WORLD):
     """(mesh, facet_tags, names) of the half channel (module docstring)."""
     if not 0 < radius < half_width:
         raise ValueError(f"radius: expected 0 < R < H = {half_width:g}, got {radius:g}")
