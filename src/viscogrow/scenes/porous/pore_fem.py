@@ -436,7 +436,7 @@ def pore_fem_parameters(config) -> PoreFEMParameters:
         growth_rate=config.growth.expression.value(), mean_inflow=section.mean_inflow,
         drive=section.drive, outlet=section.outlet, mesh_size=mesh.size,
         wall_mesh_size=mesh.wall_size, corner_mesh_size=mesh.corner_size,
-        corner_radius=mesh.corner_radius or 0.0, reduced_points=section.points,
+        corner_radius=mesh.corner_radius, reduced_points=section.points,
         stress_formulation=section.fem.stress_formulation, devss=section.fem.devss)
 
 

@@ -7,7 +7,7 @@ from typing import Annotated, Literal, Optional
 from pydantic import Field, model_validator
 
 from ...fem.problem import CHOICES
-from ...schema import NonNegativeNumber, Number, PositiveNumber, Section as _Base, unused_key
+from ...schema import NonNegativeNumber, Number, PositiveNumber, Section as _Base, given, unused_key
 
 
 DEFAULT_MODEL = "reduced"
@@ -56,11 +56,11 @@ class PoreMeshSection(_Base):
     wall_size: Optional[PositiveNumber] = None
     grain_size: Optional[PositiveNumber] = None
     corner_size: Optional[PositiveNumber] = None
-    corner_radius: Optional[NonNegativeNumber] = None
+    corner_radius: NonNegativeNumber = 0.0
 
     @model_validator(mode="after")
     def _radius_needs_a_size(self) -> "PoreMeshSection":
-        if self.corner_radius is not None and self.corner_size is None:
+        if given(self, "corner_radius") and self.corner_size is None:
             raise ValueError("corner_radius: needs corner_size, the element size near the corner")
         return self
 
