@@ -53,7 +53,7 @@ def mesh_options(mesh) -> dict:
     """CylinderParameters options of a MESHES entry."""
     size, cylinder, wake, *near = mesh
     return {"mesh_size": size, "cylinder_mesh_size": cylinder, "wake_mesh_size": wake,
-            **({"near_mesh_size": near[0], "near_distance": 3.0} if near else {})}
+            **({"near_mesh_size": near[0]} if near else {})}   # near_distance: its 3R default
 
 
 def label(mesh) -> str:
