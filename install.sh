@@ -50,3 +50,23 @@ if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
   .venv/bin/python -m pip install -q --no-build-isolation --no-deps -e .
   touch "$stamp"
 fi
+
+# FFCx's JIT cache ($XDG_CACHE_HOME/fenics, default ~/.cache/fenics): drop the entries a killed
+# compile or a partial clean left behind. FFCx takes a form as compiled only when its .c, its module
+# (.so) and its .c.cached marker all exist: a marker without the rest makes every later compile of
+# that form fail (FileExistsError), a .c without a marker makes it wait and time out. Entries are
+# named by a hash of the form, so removing one costs only its recompilation.
+jit_cache="${XDG_CACHE_HOME:-$HOME/.cache}/fenics"
+if [ -d "$jit_cache" ]; then
+  for marker in "$jit_cache"/libffcx_*.c.cached; do
+    [ -e "$marker" ] || continue
+    entry=${marker%.c.cached}
+    if [ ! -e "$entry.c" ] || ! compgen -G "$entry.*.so" >/dev/null; then
+      rm -f "$entry".*
+    fi
+  done
+  # a .c without a marker older than ten minutes is a compile that was killed, not one running
+  find "$jit_cache" -maxdepth 1 -name 'libffcx_*.c' -mmin +10 -print | while read -r source; do
+    [ -e "$source.cached" ] || rm -f "${source%.c}".*
+  done
+fi
