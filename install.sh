@@ -56,7 +56,7 @@ fi
 # (.so) and its .c.cached marker all exist: a marker without the rest makes every later compile of
 # that form fail (FileExistsError), a .c without a marker makes it wait and time out. Entries are
 # named by a hash of the form, so removing one costs only its recompilation.
-jit_cache="${XDG_CACHE_HOME:-$HOME/.cache}/fenics"
+jit_cache="${XDG_CACHE_HOME:-${HOME:-$(getent passwd "$(id -u)" | cut -d: -f6)}/.cache}/fenics"
 if [ -d "$jit_cache" ]; then
   for marker in "$jit_cache"/libffcx_*.c.cached; do
     [ -e "$marker" ] || continue
