@@ -287,6 +287,34 @@ def test_commutator_converges_on_the_viscoelastic_pore():
     assert np.max(np.abs(iterative - direct)) < 1e-6 * np.max(np.abs(direct))
 
 
+def test_an_all_dirichlet_pore_keeps_the_krylov_count_as_h_halves():
+    """The through-flow pore with the developed outlet prescribes v on every boundary, so
+    the pressure level is free. Its data are balanced with the growth
+    (``boundary.MassBalance``: the discrete flux equals int g dx to round-off), and the
+    iterative solver takes the constant pressure as the Jacobian's null space instead of
+    a pinned dof. At tau = 1e-4 (the stress follows E(v): the commutator's blocks are
+    exact but for the pressure) the Krylov count per Newton step is 16.0 on h = 0.2 and
+    on 0.1 (measured); with the pinned dof it was 35 and 125 (it grew as h halved).
+    Bound: the finer mesh takes at most 1.25 times the coarser's count."""
+    from viscogrow.fem.measure import integrate
+    from viscogrow.scenes.porous.pore_fem import PoreFEMParameters, pore_problem
+
+    counts = []
+    for mesh_size in (0.2, 0.1):
+        problem, _ = pore_problem(PoreFEMParameters(relaxation_time=1e-4, mesh_size=mesh_size))
+        problem = replace(problem, end_time=0.15, dt=0.05, scheme="bdf2", adaptive=False,
+                          linear_solver="commutator")
+        n = ufl.FacetNormal(problem.mesh)
+        result = solve_fem(problem)
+        flux = integrate(problem.mesh, ufl.dot(result.velocity, n) * ufl.ds)
+        area = integrate(problem.mesh, fem.Constant(problem.mesh, 1.0) * ufl.dx)
+        assert abs(flux - problem.growth_rate.value() * area) < 1e-11 * area
+        diagnostics = result.diagnostics
+        counts.append(np.sum(diagnostics["ksp_iterations"][1:])
+                      / np.sum(diagnostics["newton_iterations"][1:]))
+    assert counts[1] <= 1.25 * counts[0], counts
+
+
 def test_solvent_viscosity_is_a_viscous_mode(channel):
     """Oldroyd-B: a solvent viscosity eta_s adds eta_s E(v) to the stress, exactly what a
     tau = 0 mode with eta = eta_s carries (E(v_h) of P2 lies in the DG1 stress space, so

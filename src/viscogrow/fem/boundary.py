@@ -27,9 +27,16 @@ material enters, with the excess stress ``entering_stress`` of its condition
 without it, lets material enter stress-free): the upwind term
 -a int min(v.n, 0) (S_i - S_in) : T_i ds of ``forms.py``.
 
-Without a boundary that fixes the pressure level, p is fixed only up to a constant;
-then one pressure dof (the first one owned by rank 0) is pinned to zero, which keeps
-the Jacobian regular for LU and for the field split alike.
+Without a boundary that fixes the pressure level, p is fixed only up to a constant,
+and div v = g has a solution only if the prescribed velocities balance the growth:
+int_boundary v.n ds = int g dx. Interpolated data miss that balance by their
+interpolation error, so :class:`MassBalance` rescales the boundaries with net outflow
+to meet it exactly (the discrete continuity rows then sum to zero; data that miss it
+by more than 1e-3 of the flux are refused). The constant is then removed for MUMPS by
+pinning one pressure dof (the first one owned by rank 0) to zero, and for the
+iterative solvers by giving the Jacobian its null space (constant pressure): a pinned
+dof leaves the pressure Schur complement a small eigenvalue that the mass-matrix
+block does not see, and the Krylov count grew with 1/h (``newton.py``).
 
 This module imports neither DOLFINx nor UFL nor PETSc at module level: the YAML side
 (``scenes/fem_study.py``) reads :data:`BOUNDARY_CONDITIONS` to validate a study
@@ -91,6 +98,13 @@ class DirichletConditions:
     prescribed: list = field(default_factory=list)  # (Function, Expression) re-interpolated in time
     fixes_pressure: bool = False                     # some boundary fixes the pressure level
     pressure_pin: object = None                      # the pinned pressure dof's bc, if any
+    fluxes: list = field(default_factory=list)       # (Function, UFL int v.n ds) of prescribed data
+    balance: "MassBalance | None" = None             # without a pressure level
+
+    @property
+    def pressure_null_space(self) -> bool:
+        """The pressure level is free and no dof pins it: the Jacobian's null space."""
+        return not self.fixes_pressure and self.pressure_pin is None
 
     @property
     def velocity_bcs(self) -> list:
@@ -98,9 +112,50 @@ class DirichletConditions:
         return [bc for bc in self.bcs if bc is not self.pressure_pin]
 
     def update(self) -> None:
-        """Re-interpolate prescribed velocities at the current time constant."""
+        """Re-interpolate prescribed velocities at the current time constant (and
+        balance them with the growth, if the pressure level is free)."""
         for function, expression in self.prescribed:
             function.interpolate(expression)
+        if self.balance is not None:
+            self.balance.apply()
+
+
+class MassBalance:
+    """Prescribed velocities that satisfy int_boundary v.n ds = int g dx exactly.
+
+    With F_k = int_k v.n ds of each boundary k with velocity data, the boundaries with
+    outflow (F_k > 0) are scaled by s = (int g dx - sum_{F_k <= 0} F_k) / sum_{F_k > 0} F_k;
+    s - 1 is of the order of the data's interpolation error (README "FEM solver"). The trace of a
+    velocity on a facet depends only on that facet's dofs, the ones the condition
+    prescribes, so the balance holds for the discrete v of every Newton iterate."""
+
+    TOLERANCE = 1e-3   # |s - 1| above it: the data do not balance the growth at all
+
+    def __init__(self, mesh, fluxes: list, growth):
+        from dolfinx import fem  # deferred: this module stays importable without the FE stack
+        import ufl
+
+        self.mesh = mesh
+        self.functions = [function for function, _ in fluxes]
+        self.flux_forms = [fem.form(flux) for _, flux in fluxes]
+        self.growth_form = fem.form(growth * ufl.dx(domain=mesh))
+
+    def apply(self) -> None:
+        from viscogrow.fem.measure import integrate
+
+        fluxes = np.array([integrate(self.mesh, form) for form in self.flux_forms])
+        outflow = fluxes > 0
+        if not outflow.any():
+            return
+        growth = integrate(self.mesh, self.growth_form)
+        scale = (growth - fluxes[~outflow].sum()) / fluxes[outflow].sum()
+        if abs(scale - 1) > self.TOLERANCE:
+            raise ValueError(f"the prescribed velocities carry a net outflow {fluxes.sum():.6g} "
+                             f"but the growth produces {growth:.6g}: with no boundary fixing the "
+                             "pressure, div v = g has no solution")
+        for function, out in zip(self.functions, outflow):
+            if out:
+                function.x.array[:] *= scale
 
 
 class BoundaryCondition:
@@ -268,11 +323,16 @@ def _velocity_condition(boundary: Boundary, velocity: VectorData | None) -> Diri
     dofs = fem.locate_dofs_topological((W.sub(VELOCITY), velocity_space), fdim,
                                        boundary.facets)
     value = fem.Function(velocity_space)
-    prescribed = []
+    prescribed, fluxes = [], []
     if velocity is not None:
+        import ufl
+
         prescribed.append((value, compat.expression(velocity(boundary.x, boundary.t),
                                                     velocity_space)))
-    return DirichletConditions([fem.dirichletbc(value, dofs, W.sub(VELOCITY))], prescribed)
+        normal = ufl.FacetNormal(boundary.problem.mesh)
+        fluxes.append((value, ufl.dot(value, normal) * boundary.ds))
+    return DirichletConditions([fem.dirichletbc(value, dofs, W.sub(VELOCITY))], prescribed,
+                               fluxes=fluxes)
 
 
 def normal_axis(boundary: Boundary) -> int:
@@ -299,8 +359,8 @@ def normal_axis(boundary: Boundary) -> int:
 
 
 def dirichlet_conditions(problem: FEMProblem, W, t) -> DirichletConditions:
-    """Every boundary's Dirichlet conditions, and a pressure pin if no boundary fixes
-    the pressure level."""
+    """Every boundary's Dirichlet conditions; if no boundary fixes the pressure level,
+    the data balanced with the growth and, for MUMPS, a pressure pin (module docstring)."""
     missing = set(problem.boundary_names) - set(problem.boundary_conditions)
     if missing:
         raise ValueError(f"no boundary condition for {sorted(missing)}")
@@ -311,10 +371,19 @@ def dirichlet_conditions(problem: FEMProblem, W, t) -> DirichletConditions:
         part = condition.dirichlet(Boundary(problem, name, W, t))
         conditions.bcs += part.bcs
         conditions.prescribed += part.prescribed
+        conditions.fluxes += part.fluxes
         conditions.fixes_pressure |= condition.fixes_pressure
     if not conditions.fixes_pressure:
-        conditions.pressure_pin = _pressure_pin(W)
-        conditions.bcs.append(conditions.pressure_pin)
+        import ufl
+
+        from viscogrow.fem.forms import growth_rate_ufl
+
+        x = ufl.SpatialCoordinate(problem.mesh)
+        conditions.balance = MassBalance(problem.mesh, conditions.fluxes,
+                                         growth_rate_ufl(problem, x, t))
+        if problem.linear_solver == "mumps":
+            conditions.pressure_pin = _pressure_pin(W)
+            conditions.bcs.append(conditions.pressure_pin)
     conditions.update()
     return conditions
 
@@ -333,6 +402,6 @@ def _pressure_pin(W):
 
 
 __all__ = ["BOUNDARY_CONDITIONS", "Boundary", "BoundaryCondition", "DirichletConditions",
-           "Frictionless", "Inflow", "NavierSlip", "NoSlip", "SurfaceFriction", "Traction",
+           "Frictionless", "Inflow", "MassBalance", "NavierSlip", "NoSlip", "SurfaceFriction", "Traction",
            "dirichlet_conditions",
            "normal_axis", "wall"]

@@ -26,10 +26,12 @@ three steps, so the block solves must be exact to well below the outer rtol, or 
 takes an extra iteration: the stiffness K_S (not symmetric) and the mass M factored by
 MUMPS, the stress block by GMRES with block-Jacobi ILU to 1e-13 (on the stress block,
 MUMPS made two ranks slower than one; conjugate gradients on M, even to 1e-13, doubled
-the outer count on the finest channel mesh). On the channel its Krylov count stays
-bounded as h halves at fixed dt; on the viscoelastic pore (no-slip walls, stress boundary
-layers) it converges, but its count grows with 1/h, and with a traction-free outlet there
-it does not converge (the measurements: benchmarks/bench_fem_solver.py, README "FEM solver").
+the outer count on the finest channel mesh). Where no boundary fixes the pressure level the constant pressure is
+the Jacobian's null space (``boundary.py``; a pinned dof made the count grow with 1/h even
+for a nearly viscous pore). On the channel its Krylov count stays bounded as h halves at
+fixed dt; on the viscoelastic pore (no-slip walls, stress boundary layers) it converges,
+but its count still grows with 1/h, and with a traction-free outlet there it does not
+converge (the measurements: benchmarks/bench_fem_solver.py, README "FEM solver").
 ``mumps`` stays the default of :class:`~viscogrow.fem.problem.FEMProblem`.
 
 ``petsc_options`` go verbatim into the solver's options prefix and override
@@ -88,6 +90,21 @@ def _owned_global_dofs(W, sub: int) -> np.ndarray:
     index_map = W.dofmap.index_map
     local = local[local < index_map.size_local * W.dofmap.index_map_bs]
     return local + index_map.local_range[0] * W.dofmap.index_map_bs
+
+
+def _pressure_null_space(A, W) -> PETSc.NullSpace:
+    """The constant pressure as the null space of A, on both sides (the continuity rows
+    sum to zero for balanced data, ``boundary.MassBalance``), set on A."""
+    constant = A.createVecRight()
+    constant.set(0.0)
+    dofs = _owned_global_dofs(W, PRESSURE).astype(PETSc.IntType)
+    constant.setValues(dofs, np.ones(len(dofs)))
+    constant.assemble()
+    constant.normalize()
+    null_space = PETSc.NullSpace().create(vectors=[constant], comm=W.mesh.comm)
+    A.setNullSpace(null_space)
+    A.setTransposeNullSpace(null_space)
+    return null_space
 
 
 @dataclass
@@ -161,7 +178,8 @@ class NewtonSolver:
                  w: fem.Function, bcs: list,
                  linear_solver: str, petsc_options: dict, rtol: float, atol: float,
                  stol: float, max_iterations: int, number_of_modes: int,
-                 commutator: VelocityCommutator | None = None):
+                 commutator: VelocityCommutator | None = None,
+                 pressure_null_space: bool = False):
         self.residual, self.jacobian, self.w, self.bcs = residual, jacobian, w, bcs
         comm = w.function_space.mesh.comm
         self.b = fem_petsc.create_vector(residual)
@@ -170,6 +188,7 @@ class NewtonSolver:
         self.P = fem_petsc.create_matrix(preconditioner) if preconditioner else self.A
         self.x = compat.petsc_vector(w)
         W = w.function_space
+        self.null_space = _pressure_null_space(self.A, W) if pressure_null_space else None
 
         options = dict(SOLVER_OPTIONS[linear_solver])
         options.update({"snes_type": "newtonls", "snes_linesearch_type": "basic",
@@ -278,6 +297,8 @@ class NewtonSolver:
         self.snes.destroy()
         if self.commutator is not None:
             self.commutator.destroy()
+        if self.null_space is not None:
+            self.null_space.destroy()
         if self.P.handle != self.A.handle:
             self.P.destroy()
         self.A.destroy()

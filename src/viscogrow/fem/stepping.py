@@ -43,8 +43,9 @@ the node positions and the velocity, the Richardson start extrapolates the posit
 with the unknowns, and each step records the cells' ``mesh_quality``.
 
 If no boundary prescribes the normal traction (no :class:`~viscogrow.fem.boundary.Traction`
-boundary), p is fixed only up to a constant: one pressure dof is pinned
-(``boundary.py``) and after each solve p is shifted to zero mean.
+boundary), p is fixed only up to a constant: the velocity data are balanced with the
+growth, one pressure dof is pinned (MUMPS) or the constant is the Jacobian's null space
+(the iterative solvers; ``boundary.py``), and after each solve p is shifted to zero mean.
 """
 from __future__ import annotations
 
@@ -194,7 +195,7 @@ class TimeStepper:
                                    problem.linear_solver, problem.petsc_options,
                                    problem.newton_rtol, problem.newton_atol, problem.newton_stol,
                                    problem.max_newton_iterations, self.number_of_modes,
-                                   commutator)
+                                   commutator, self.dirichlet.pressure_null_space)
         self.diagnostics = Diagnostics(problem, self.w, forms.cauchy_stress, forms.mode_stresses)
         self.fields = _Fields(W, self.number_of_modes, _log_conformation_moduli(problem))
         if not self.dirichlet.fixes_pressure:
