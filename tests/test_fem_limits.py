@@ -293,9 +293,10 @@ def test_an_all_dirichlet_pore_keeps_the_krylov_count_as_h_halves():
     (``boundary.MassBalance``: the discrete flux equals int g dx to round-off), and the
     iterative solver takes the constant pressure as the Jacobian's null space instead of
     a pinned dof. At tau = 1e-4 (the stress follows E(v): the commutator's blocks are
-    exact but for the pressure) the Krylov count per Newton step is 16.0 on h = 0.2 and
-    on 0.1 (measured); with the pinned dof it was 35 and 125 (it grew as h halved).
-    Bound: the finer mesh takes at most 1.25 times the coarser's count."""
+    exact but for the pressure) the Krylov count per Newton step is 14.0 on h = 0.2 and
+    on 0.1 (measured; 16.0 with the pressure mass matrix by Jacobi); with the pinned dof
+    it was 35 and 125 (it grew as h halved). Bound: the finer mesh takes at most 1.25
+    times the coarser's count."""
     from viscogrow.fem.measure import integrate
     from viscogrow.scenes.porous.pore_fem import PoreFEMParameters, pore_problem
 

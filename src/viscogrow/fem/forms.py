@@ -324,7 +324,10 @@ def velocity_transport_forms(w, eta_s, modes, time):
     (tau_eff exact for one mode and eta_s = 0; the eta_eff-weighted mean otherwise),
     so S_v^{-1} ~ M^{-1} F (eta_eff K)^{-1}: a solve with the block preconditioner's
     viscous operator (with the commutator, eta_eff K plus :func:`elastic_stiffness`), a
-    product with F, a mass solve. For
+    product with F, a mass solve. Commuting with E^T instead (S_v ~ M F^{-1} eta_eff K,
+    applied as (eta_eff K)^{-1} F M^{-1}) is as exact for a uniform v; measured, it took
+    fewer Krylov iterations on the pore but grew with 1/h on the channel (README "FEM
+    solver"). For
     mass-dominated stresses (tau_eff |v|/h small) F = M and this is the viscous block
     of ``fieldsplit``. The commutator is the idea of the pressure convection-diffusion
     preconditioner of the Oseen problem (Elman, Silvester & Wathen 2014, ch. 9),
@@ -333,13 +336,37 @@ def velocity_transport_forms(w, eta_s, modes, time):
     u = ufl.split(ufl.TrialFunction(W))[VELOCITY]
     w_v = ufl.TestFunctions(W)[VELOCITY]
     v = ufl.split(w)[VELOCITY]
+    tau_eff = effective_relaxation_time(eta_s, modes, time)
+    transport = ufl.dot(u + tau_eff * ufl.dot(ufl.grad(u), v), w_v) * ufl.dx
+    return transport, ufl.dot(u, w_v) * ufl.dx
+
+
+def effective_relaxation_time(eta_s, modes, time):
+    """tau_eff = sum_i (eta_i,eff/eta_eff) a_i/(a_i alpha_0/dt + b_i)
+    (:func:`velocity_transport_forms`)."""
     eta_eff = effective_viscosity(eta_s, modes, time)
     tau_eff = 0
     for mode in modes:
         rate = mode.a * time.alpha[0] / time.dt + mode.b
         tau_eff = tau_eff + (mode.c / rate / eta_eff) * mode.a / rate
-    transport = ufl.dot(u + tau_eff * ufl.dot(ufl.grad(u), v), w_v) * ufl.dx
-    return transport, ufl.dot(u, w_v) * ufl.dx
+    return tau_eff
+
+
+def pressure_transport(p, q, v, eta_s, modes, time):
+    """The pressure block of ``linear_solver="commutator"``: the Schur complement of
+    (stress, velocity), S_p = -B S_v^{-1} B^T with S_v^{-1} ~ M^{-1} F (eta_eff K)^{-1}
+    (:func:`velocity_transport_forms`). Commuting the divergence with the transport as
+    well, B M^{-1} F ~ F_p M_p^{-1} B, and B K^{-1} B^T ~ M_p give
+
+        S_p ~ -F_p / eta_eff,   F_p = int (p + tau_eff v.grad p) q dx,
+
+    the pressure-space transport (in the pressure convection-diffusion preconditioner of
+    the Oseen problem, Elman, Silvester & Wathen 2014, ch. 9, F_p carries the viscous
+    term instead). For tau_eff |v|/h small it is the scaled mass matrix of ``fieldsplit``,
+    which misses the transport where it is not (not symmetric: factored, ``newton.py``)."""
+    tau_eff = effective_relaxation_time(eta_s, modes, time)
+    eta_eff = effective_viscosity(eta_s, modes, time)
+    return -(p + tau_eff * ufl.dot(v, ufl.grad(p))) * q / eta_eff * ufl.dx
 
 
 def elastic_stiffness(u, w_v, modes, mode_stresses, time):
@@ -380,7 +407,9 @@ def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, mode_st
 
     The pressure block carries the sign of the true Schur complement
     -B (2 eta_eff K)^{-1} B^T, so that with the Jacobian's off-diagonal blocks
-    (block Gauss-Seidel) the preconditioned spectrum clusters near 1.
+    (block Gauss-Seidel) the preconditioned spectrum clusters near 1. With the
+    commutator the velocity block gains :func:`elastic_stiffness` and the pressure
+    block the transport, -F_p/eta_eff (:func:`pressure_transport`).
     """
     W = w.function_space
     trial = ufl.TrialFunction(W)
@@ -394,9 +423,11 @@ def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, mode_st
     P = ufl.derivative(stress_residual, w, stress_direction)
     eta_eff = effective_viscosity(eta_s, modes, time)
     P += 2 * eta_eff * ufl.inner(ufl.sym(ufl.grad(u)), ufl.sym(ufl.grad(w_v))) * ufl.dx
-    P += -p * q / eta_eff * ufl.dx
     if problem.linear_solver == "commutator":
         P += elastic_stiffness(u, w_v, modes, mode_stresses, time)
+        P += pressure_transport(p, q, ufl.split(w)[VELOCITY], eta_s, modes, time)
+    else:
+        P += -p * q / eta_eff * ufl.dx
     if problem.drag:
         P += _constant(problem.mesh, problem.drag) * ufl.dot(u, w_v) * ufl.dx
     for boundary, condition in boundaries:

@@ -20,7 +20,9 @@ iteration count grow with 1/h), Jacobi (pressure mass matrix).
 block the transport-commutator approximation of the eliminated-stress Schur complement,
 M^{-1} F K_S^{-1} (``forms.velocity_transport_forms``; a petsc4py PC composed of two
 solves and a product, :class:`CommutatorPC`), K_S the eta_eff viscous operator plus the
-present stresses' upper-convected and transport terms (``forms.elastic_stiffness``).
+present stresses' upper-convected and transport terms (``forms.elastic_stiffness``), and
+the pressure block the pressure-space transport -F_p/eta_eff (``forms.pressure_transport``,
+factored by MUMPS).
 Where the flow is uniform the approximation is exact and the outer iteration ends in
 three steps, so the block solves must be exact to well below the outer rtol, or Newton
 takes an extra iteration: the stiffness K_S (not symmetric) and the mass M factored by
@@ -78,7 +80,7 @@ COMMUTATOR = {
         ("velocity_stiffness", _LU), ("velocity_mass", _LU))
        for key, value in options.items()},
     "fieldsplit_velocity_ksp_type": "preonly", "fieldsplit_velocity_pc_type": "none",
-    "fieldsplit_pressure_ksp_type": "preonly", "fieldsplit_pressure_pc_type": "jacobi",
+    **{f"fieldsplit_pressure_{key}": value for key, value in _LU.items()},
 }
 SOLVER_OPTIONS = {"mumps": MUMPS, "fieldsplit": FIELDSPLIT, "commutator": COMMUTATOR}
 
