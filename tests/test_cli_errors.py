@@ -99,6 +99,7 @@ CORPUS = [
     ("bad-jobs", "scene: channel\n", ["--jobs", "0"], "--jobs: expected an integer >= 1"),
     ("resume-nothing", "scene: channel\n", ["--resume"], "--resume: no"),
     ("fem-unknown-boundary", "scene: channel\nmodel: fem\nchannel: {boundaries: {wal: {kind: no_slip}}}\n", [], "channel.boundaries.wal: not a boundary"),
+    ("fem-missing-boundary", "scene: channel\nmodel: fem\nchannel: {boundaries: {top: {kind: no_slip}}}\n", [], "channel.boundaries: no condition for bottom, wall_left, wall_right"),
     ("fem-bad-kind", "scene: channel\nmodel: fem\nchannel: {boundaries: {top: {kind: sticky}}}\n", [], "expected one of frictionless"),
     ("fem-key-of-another-kind", "scene: channel\nmodel: fem\nchannel: {boundaries: {top: {kind: no_slip, slip: 1}}}\n", [], "channel.boundaries.top: slip: not a parameter of kind no_slip"),
     ("fem-inflow-without-velocity", "scene: channel\nmodel: fem\nchannel: {boundaries: {top: {kind: inflow}}}\n", [], "velocity: kind inflow needs it"),
@@ -165,3 +166,24 @@ def test_existing_results_are_not_overwritten(cli, tmp_path):
     _check_one_line_error(result, "already exists; pass --overwrite")
     assert hashlib.sha256((out / "results.h5").read_bytes()).hexdigest() == digest
     assert cli("run", str(study), "--out", str(out), "--overwrite").returncode == 0
+
+
+def test_velocities_that_do_not_balance_the_growth(cli, tmp_path):
+    """All four channel boundaries prescribe v (no pressure level): the inflow at the top
+    carries 0.7 x 2 = 1.4 out of [-1, 1] x [0, 2] while growth g = 0.5 makes 2, so
+    div v = g has no solution. Only the run can integrate the data on the mesh: one line
+    naming channel.boundaries, exit 2, and the results file marked failed."""
+    import h5py
+
+    study = tmp_path / "study.yaml"
+    study.write_text("scene: channel\nmodel: fem\nmaterial: {mu: 1, tau: 1}\n"
+                     "growth: {rate: 0.5}\ntime: {end: 0.1, dt: 0.05}\n"
+                     "channel:\n  mesh: {size: 0.5}\n  boundaries:\n"
+                     "    wall_left: {kind: frictionless}\n    wall_right: {kind: frictionless}\n"
+                     "    bottom: {kind: symmetry}\n    top: {kind: inflow, velocity: [0, 0.7]}\n")
+    out = tmp_path / "out"
+    result = cli("run", str(study), "--out", str(out), cwd=tmp_path)
+    _check_one_line_error(result, "channel.boundaries: the prescribed velocities carry a "
+                                  "net outflow 1.4 but the growth produces 2")
+    with h5py.File(out / "results.h5") as results:
+        assert results.attrs["status"] == "failed"

@@ -31,8 +31,8 @@ from . import __version__
 from .figures import new_figure, save_figure
 from .outputs import ResultsFile, read_finished_runs, write_summary_csv
 from .progress import Progress
-from .runs import (STATUS_COMPLETE, STATUS_FAILED, STATUS_INCOMPLETE, RunContext, RunResult,
-                   SceneFailure)
+from .runs import (STATUS_COMPLETE, STATUS_FAILED, STATUS_INCOMPLETE, RunContext, RunInputError,
+                   RunResult, SceneFailure)
 from .schema import ConfigError
 from .study import Study, load_study
 
@@ -250,11 +250,13 @@ def run_study(study: Study, out: str | None = None, overwrite: bool = False,
             study.scene.figures(study, results.ordered, folder)
             if sweep:
                 headline_figure(study, results.ordered, folder)
-    except BaseException:
+    except BaseException as error:
         progress.close()
         if rank == 0 and results is not None:
             results.attrs["error"] = traceback.format_exc(limit=3)
             results.write(STATUS_FAILED, sweep=sweep)
+        if isinstance(error, RunInputError):
+            raise ConfigError(study.source, error.key, error.message) from None
         raise
     if rank == 0:
         results.write(STATUS_FAILED if failures else STATUS_COMPLETE, sweep=sweep)

@@ -35,6 +35,15 @@ class RunContext:
     resume: bool = False  # continue from this run's checkpoint, if it left one
 
 
+class RunInputError(ValueError):
+    """Input that only the run itself can check (boundary data against the mesh): the
+    runner reports it as a bad study, one line naming ``key``, exit status 2."""
+
+    def __init__(self, key: str, message: str):
+        super().__init__(key, message)  # both in args: the exception pickles (--jobs)
+        self.key, self.message = key, message
+
+
 class SceneFailure(RuntimeError):
     """A run that could not finish (a solver that cannot converge, NaN). It carries
     what the run had computed up to its last good step; the sweep goes on."""

@@ -120,6 +120,10 @@ class DirichletConditions:
             self.balance.apply()
 
 
+class UnbalancedVelocities(ValueError):
+    """Prescribed velocities whose net outflow is not the growth (:class:`MassBalance`)."""
+
+
 class MassBalance:
     """Prescribed velocities that satisfy int_boundary v.n ds = int g dx exactly.
 
@@ -150,7 +154,7 @@ class MassBalance:
         growth = integrate(self.mesh, self.growth_form)
         scale = (growth - fluxes[~outflow].sum()) / fluxes[outflow].sum()
         if abs(scale - 1) > self.TOLERANCE:
-            raise ValueError(f"the prescribed velocities carry a net outflow {fluxes.sum():.6g} "
+            raise UnbalancedVelocities(f"the prescribed velocities carry a net outflow {fluxes.sum():.6g} "
                              f"but the growth produces {growth:.6g}: with no boundary fixing the "
                              "pressure, div v = g has no solution")
         for function, out in zip(self.functions, outflow):
@@ -402,6 +406,6 @@ def _pressure_pin(W):
 
 
 __all__ = ["BOUNDARY_CONDITIONS", "Boundary", "BoundaryCondition", "DirichletConditions",
-           "Frictionless", "Inflow", "MassBalance", "NavierSlip", "NoSlip", "SurfaceFriction", "Traction",
+           "Frictionless", "Inflow", "MassBalance", "UnbalancedVelocities", "NavierSlip", "NoSlip", "SurfaceFriction", "Traction",
            "dirichlet_conditions",
            "normal_axis", "wall"]

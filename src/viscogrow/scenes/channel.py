@@ -22,9 +22,9 @@ import math
 
 import numpy as np
 
-from ..fem.boundary import Frictionless, Inflow, NavierSlip, NoSlip, Traction
+from ..fem.boundary import Frictionless, Inflow, NavierSlip, NoSlip, Traction, UnbalancedVelocities
 from ..figures import finish_legend, new_figure, save_figure, weissenberg_label
-from ..runs import RunContext, RunResult, SceneFailure
+from ..runs import RunContext, RunInputError, RunResult, SceneFailure
 from .fem_study import FEMSection, build_problem, fem_run_result, solve
 
 NAME = "channel"
@@ -59,6 +59,10 @@ def check(config) -> tuple[str, str] | None:
         if config.channel.mesh.file is None and unknown:
             return (f"channel.boundaries.{sorted(unknown)[0]}",
                     f"not a boundary of the channel mesh; expected {', '.join(BOUNDARIES)}")
+        missing = set(BOUNDARIES) - set(config.channel.boundaries)
+        if config.channel.mesh.file is None and missing:
+            return ("channel.boundaries", f"no condition for {', '.join(sorted(missing))}: "
+                    f"expected one for each of {', '.join(BOUNDARIES)}")
         return None
     if growth.variables - {"t"}:
         return "growth.rate", ("the reduced channel is uniform in space: expected a number or "
@@ -80,6 +84,8 @@ def _run_fem(config, context: RunContext) -> RunResult:
     except SceneFailure as failure:
         _wall_stress(failure.partial.timeseries)
         raise
+    except UnbalancedVelocities as error:
+        raise RunInputError("channel.boundaries", str(error)) from None
     growth, material = config.growth.expression, problem.material
     run_result = fem_run_result(result, {})
     series = _wall_stress(run_result.timeseries)
