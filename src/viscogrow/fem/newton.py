@@ -21,14 +21,14 @@ block the transport-commutator approximation of the eliminated-stress Schur comp
 M^{-1} F K_S^{-1} (``forms.velocity_transport_forms``; a petsc4py PC composed of two
 solves and a product, :class:`CommutatorPC`), K_S the eta_eff viscous operator plus the
 present stresses' upper-convected and transport terms (``forms.elastic_stiffness``), and
-the pressure block the pressure-space transport -F_p/eta_eff (``forms.pressure_transport``,
-factored by MUMPS).
+the pressure block the pressure-space transport -F_p/eta_eff (``forms.pressure_transport``).
 Where the flow is uniform the approximation is exact and the outer iteration ends in
 three steps, so the block solves must be exact to well below the outer rtol, or Newton
 takes an extra iteration: the stiffness K_S (not symmetric) and the mass M factored by
-MUMPS, the stress block by GMRES with block-Jacobi ILU to 1e-13 (on the stress block,
-MUMPS made two ranks slower than one; conjugate gradients on M, even to 1e-13, doubled
-the outer count on the finest channel mesh). Where no boundary fixes the pressure level the constant pressure is
+MUMPS, the stress and pressure blocks by GMRES with block-Jacobi ILU to 1e-13 (on the
+stress block, MUMPS made two ranks slower than one, on the pressure block it cost a
+tenth of the 2-rank speed-up; conjugate gradients on M, even to 1e-13, doubled the outer
+count on the finest channel mesh). Where no boundary fixes the pressure level the constant pressure is
 the Jacobian's null space (``boundary.py``; a pinned dof made the count grow with 1/h even
 for a nearly viscous pore). On the channel its Krylov count stays bounded as h halves at
 fixed dt; on the viscoelastic pore (no-slip walls, stress boundary layers) it converges,
@@ -72,15 +72,15 @@ FIELDSPLIT = {
 # FIELDSPLIT with the velocity block's Schur complement by the transport commutator;
 # blocks solved exactly (newton.py docstring)
 _LU = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
+_ILU = {"ksp_type": "gmres", "pc_type": "bjacobi", "sub_pc_type": "ilu", "ksp_rtol": 1e-13,
+        "ksp_max_it": 1000}
 COMMUTATOR = {
     **{key: value for key, value in FIELDSPLIT.items() if not key.startswith("fieldsplit_")},
     **{f"fieldsplit_{block}_{key}": value for block, options in (
-        ("stress", {"ksp_type": "gmres", "pc_type": "bjacobi", "sub_pc_type": "ilu",
-                    "ksp_rtol": 1e-13, "ksp_max_it": 1000}),
-        ("velocity_stiffness", _LU), ("velocity_mass", _LU))
+        ("stress", _ILU), ("velocity_stiffness", _LU), ("velocity_mass", _LU))
        for key, value in options.items()},
     "fieldsplit_velocity_ksp_type": "preonly", "fieldsplit_velocity_pc_type": "none",
-    **{f"fieldsplit_pressure_{key}": value for key, value in _LU.items()},
+    **{f"fieldsplit_pressure_{key}": value for key, value in _ILU.items()},
 }
 SOLVER_OPTIONS = {"mumps": MUMPS, "fieldsplit": FIELDSPLIT, "commutator": COMMUTATOR}
 
