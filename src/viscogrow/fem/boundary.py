@@ -129,9 +129,9 @@ class MassBalance:
 
     With F_k = int_k v.n ds of each boundary k with velocity data, the boundaries with
     outflow (F_k > 0) are scaled by s = (int g dx - sum_{F_k <= 0} F_k) / sum_{F_k > 0} F_k;
-    s - 1 is of the order of the data's interpolation error (README "FEM solver"). The trace of a
-    velocity on a facet depends only on that facet's dofs, the ones the condition
-    prescribes, so the balance holds for the discrete v of every Newton iterate."""
+    s - 1 is of the order of the data's interpolation error (README "FEM solver"). The
+    trace of a velocity on a facet depends only on that facet's dofs, the ones the
+    condition prescribes, so the balance holds for the discrete v of every Newton iterate."""
 
     TOLERANCE = 1e-3   # |s - 1| above it: the data do not balance the growth at all
 
@@ -154,9 +154,10 @@ class MassBalance:
         growth = integrate(self.mesh, self.growth_form)
         scale = (growth - fluxes[~outflow].sum()) / fluxes[outflow].sum()
         if abs(scale - 1) > self.TOLERANCE:
-            raise UnbalancedVelocities(f"the prescribed velocities carry a net outflow {fluxes.sum():.6g} "
-                             f"but the growth produces {growth:.6g}: with no boundary fixing the "
-                             "pressure, div v = g has no solution")
+            raise UnbalancedVelocities(
+                f"the prescribed velocities carry a net outflow {fluxes.sum():.6g} but the "
+                f"growth produces {growth:.6g}: with no boundary fixing the pressure, "
+                "div v = g has no solution")
         for function, out in zip(self.functions, outflow):
             if out:
                 function.x.array[:] *= scale
@@ -406,6 +407,7 @@ def _pressure_pin(W):
 
 
 __all__ = ["BOUNDARY_CONDITIONS", "Boundary", "BoundaryCondition", "DirichletConditions",
-           "Frictionless", "Inflow", "MassBalance", "UnbalancedVelocities", "NavierSlip", "NoSlip", "SurfaceFriction", "Traction",
+           "Frictionless", "Inflow", "MassBalance", "NavierSlip", "NoSlip", "SurfaceFriction",
+           "Traction", "UnbalancedVelocities",
            "dirichlet_conditions",
            "normal_axis", "wall"]

@@ -363,7 +363,8 @@ def pressure_transport(p, q, v, eta_s, modes, time):
     the pressure-space transport (in the pressure convection-diffusion preconditioner of
     the Oseen problem, Elman, Silvester & Wathen 2014, ch. 9, F_p carries the viscous
     term instead). For tau_eff |v|/h small it is the scaled mass matrix of ``fieldsplit``,
-    which misses the transport where it is not (not symmetric; solved by GMRES, ``newton.py``)."""
+    which misses the transport where it is not (not symmetric; solved by GMRES,
+    ``newton.py``)."""
     tau_eff = effective_relaxation_time(eta_s, modes, time)
     eta_eff = effective_viscosity(eta_s, modes, time)
     return -(p + tau_eff * ufl.dot(v, ufl.grad(p))) * q / eta_eff * ufl.dx

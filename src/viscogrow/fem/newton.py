@@ -28,12 +28,13 @@ takes an extra iteration: the stiffness K_S (not symmetric) and the mass M facto
 MUMPS, the stress and pressure blocks by GMRES with block-Jacobi ILU to 1e-13 (on the
 stress block, MUMPS made two ranks slower than one, on the pressure block it cost a
 tenth of the 2-rank speed-up; conjugate gradients on M, even to 1e-13, doubled the outer
-count on the finest channel mesh). Where no boundary fixes the pressure level the constant pressure is
-the Jacobian's null space (``boundary.py``; a pinned dof made the count grow with 1/h even
-for a nearly viscous pore). On the channel its Krylov count stays bounded as h halves at
-fixed dt; on the viscoelastic pore (no-slip walls, stress boundary layers) it converges,
-but its count still grows with 1/h, and with a traction-free outlet there it does not
-converge (the measurements: benchmarks/bench_fem_solver.py, README "FEM solver").
+count on the finest channel mesh). Where no boundary fixes the pressure level the
+constant pressure is the Jacobian's null space (``boundary.py``; a pinned dof made the
+count grow with 1/h even for a nearly viscous pore). On the channel and the manufactured
+solution its Krylov count stays bounded as h halves at fixed dt; on the viscoelastic
+pore (no-slip walls, stress boundary layers) it converges, but its count still grows with
+1/h, and with a traction-free outlet there it does not converge (the measurements:
+benchmarks/bench_fem_solver.py, README "FEM solver").
 ``mumps`` stays the default of :class:`~viscogrow.fem.problem.FEMProblem`.
 
 ``petsc_options`` go verbatim into the solver's options prefix and override
