@@ -74,10 +74,11 @@ def channel_run(mesh_size: float, dt: float, linear_solver: str, on_step):
     return result, np.max(error) / np.max(np.abs(exact))
 
 
-def manufactured_run(mesh_size: float, dt: float, linear_solver: str, on_step):
+def manufactured_run(mesh_size: float, dt: float, linear_solver: str, on_step,
+                     solvent_viscosity: float = 1.0):
     mesh, facet_tags, names = channel_mesh(1.0, 1.0, mesh_size)
     solution = ManufacturedSolution(smooth_fields(scales=(1.0,)),
-                                    Material((MAXWELL,), solvent_viscosity=1.0))
+                                    Material((MAXWELL,), solvent_viscosity=solvent_viscosity))
     result = solve_fem(solution.problem(mesh, facet_tags, names, end_time=STEPS * dt, dt=dt,
                                         linear_solver=linear_solver), on_step=on_step)
     return result, solution.errors(result)["stress_l2"]
@@ -96,7 +97,15 @@ def pore_run(mesh_size: float, dt: float, linear_solver: str, on_step):
     return solve_fem(problem, on_step=on_step), float("nan")
 
 
-RUNS = {"channel": channel_run, "manufactured": manufactured_run, "pore": pore_run}
+def manufactured_ucm_run(mesh_size: float, dt: float, linear_solver: str, on_step):
+    """The manufactured solution without the solvent (upper-convected Maxwell): with
+    eta_s = eta the solvent carries most of the effective viscosity at small dt, so the
+    stresses' transport, which the commutator approximates, is a small correction there."""
+    return manufactured_run(mesh_size, dt, linear_solver, on_step, solvent_viscosity=0.0)
+
+
+RUNS = {"channel": channel_run, "manufactured": manufactured_run,
+        "manufactured_ucm": manufactured_ucm_run, "pore": pore_run}
 
 
 def _max_rss_bytes() -> int:

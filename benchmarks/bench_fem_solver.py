@@ -15,6 +15,7 @@ and, for the channel, on the one 4x larger (h = 0.025).
 - channel (dt = 0.05; bench_fem's is dt = 0.25 h, this is its h = 0.2 value),
   h = 0.2, 0.1, 0.05 (bench_fem's largest), 0.025;
 - manufactured (dt = 0.01875 = 0.15 x bench_fem's coarsest h), h = 0.125, 0.0625, 0.03125;
+- manufactured_ucm: the same without the solvent (eta_s = 0), the same dt and h;
 - pore (the viscoelastic pore of scenes.porous, g tau = 0.3; dt = 0.05), h = 0.2, 0.1.
 
 ``--quick`` drops the finest mesh of each case.
@@ -27,11 +28,13 @@ import os
 from bench_fem import STEPS, worker_run
 
 SOLVERS = ("mumps", "commutator")
-FIXED_DT = {"channel": 0.05, "manufactured": 0.01875, "pore": 0.05}
+FIXED_DT = {"channel": 0.05, "manufactured": 0.01875, "manufactured_ucm": 0.01875, "pore": 0.05}
 MESH_SIZES = {"channel": (0.2, 0.1, 0.05, 0.025),
               "manufactured": (0.125, 0.0625, 0.03125),
+              "manufactured_ucm": (0.125, 0.0625, 0.03125),
               "pore": (0.2, 0.1)}
-SPEED_UP_MESHES = {"channel": (0.05, 0.025), "manufactured": (0.03125,), "pore": (0.1,)}
+SPEED_UP_MESHES = {"channel": (0.05, 0.025), "manufactured": (0.03125,),
+                   "manufactured_ucm": (0.03125,), "pore": (0.1,)}
 
 
 def run_or_failure(configuration, ranks: int) -> dict:
@@ -50,14 +53,14 @@ def run_or_failure(configuration, ranks: int) -> dict:
 
 
 def print_table(rows: list[dict]) -> None:
-    header = (f"{'case':<13}{'h':>8}{'dt':>9}{'DOFs':>9}{'ranks':>6}  {'solver':<11}"
+    header = (f"{'case':<17}{'h':>8}{'dt':>9}{'DOFs':>9}{'ranks':>6}  {'solver':<11}"
               f"{'Krylov/Newton':>14}{'s/step':>9}{'kB/DOF':>8}")
     print(f"FEM solvers at fixed dt: {STEPS} steps per run, averages over BDF2 steps "
           f"2..{STEPS}")
     print(header)
     print("-" * len(header))
     for row in sorted(rows, key=lambda r: (r["case"], -r["h"], r["solver"], r["ranks"])):
-        print(f"{row['case']:<13}{row['h']:>8.4g}{row['dt']:>9.4g}{row['dofs']:>9d}"
+        print(f"{row['case']:<17}{row['h']:>8.4g}{row['dt']:>9.4g}{row['dofs']:>9d}"
               f"{row['ranks']:>6d}  {row['solver']:<11}"
               f"{row['ksp_per_step'] / row['newton_per_step']:>14.1f}"
               f"{row['seconds_per_step']:>9.3f}{row['bytes_per_dof'] / 1e3:>8.2f}")
@@ -78,7 +81,7 @@ def print_table(rows: list[dict]) -> None:
                                   for solver in SOLVERS)
             ratios = "  ".join(f"{times['commutator', ranks] / times['mumps', ranks]:.2f}"
                                for ranks in (1, 2))
-            print(f"  {case:<13} h = {mesh_size:<8.4g} {speed_ups}  commutator/MUMPS {ratios}")
+            print(f"  {case:<17} h = {mesh_size:<8.4g} {speed_ups}  commutator/MUMPS {ratios}")
 
 
 def main() -> None:

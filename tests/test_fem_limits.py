@@ -269,6 +269,29 @@ def test_commutator_krylov_iterations_stay_bounded_as_h_halves():
         assert np.all(per_newton <= 5), (mesh_size, per_newton)
 
 
+def test_the_flux_jumps_slow_the_commutator_count_growth_without_solvent():
+    """The smooth manufactured solution of ``fem.manufactured`` without the solvent
+    (upper-convected Maxwell, tau = 1; its stresses' transport, tau_eff |v|/h = 0.15 and
+    0.3, is then not small beside eta_eff), three steps of dt = 0.01875 on h = 0.125 and
+    0.0625: with the grid-scale term of ``forms.velocity_flux_jumps`` the commutator's
+    Krylov count per Newton step goes from 17.0 to 21.75 (x1.28; measured, 26.0 on
+    h = 0.03125), without it from 17.8 to 26.0 (x1.46; 45.75 on h = 0.03125). Bound:
+    x1.37 between the two, so that the test fails without the term."""
+    from viscogrow.fem.manufactured import ManufacturedSolution, smooth_fields
+
+    solution = ManufacturedSolution(smooth_fields(scales=(1.0,)),
+                                    Material((MaxwellMode.from_parameters(mu=1.0, tau=1.0),)))
+    counts = []
+    for mesh_size in (0.125, 0.0625):
+        mesh, facet_tags, names = channel_mesh(1.0, 1.0, mesh_size)
+        result = solve_fem(solution.problem(mesh, facet_tags, names, end_time=3 * 0.01875,
+                                            dt=0.01875, linear_solver="commutator"))
+        diagnostics = result.diagnostics
+        counts.append(np.sum(diagnostics["ksp_iterations"][1:])
+                      / np.sum(diagnostics["newton_iterations"][1:]))
+    assert counts[1] <= 1.37 * counts[0], counts
+
+
 def test_commutator_converges_on_the_viscoelastic_pore():
     """The no-slip pore of scenes.porous at g tau = 0.3 (stress boundary layers at the
     walls), four steps of dt = 0.05 from the reduced model's fields, h = 0.2: the

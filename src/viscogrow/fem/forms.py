@@ -195,8 +195,9 @@ class Forms:
     residual: ufl.Form
     jacobian: ufl.Form
     preconditioner: ufl.Form       # for linear_solver="fieldsplit" and "commutator"
-    velocity_transport: ufl.Form   # F and M of linear_solver="commutator"
+    velocity_transport: ufl.Form   # F, M and J of linear_solver="commutator"
     velocity_mass: ufl.Form
+    velocity_jumps: ufl.Form | None
     modes: list[ModeConstants]
     growth_rate: object            # UFL expression of g
     cauchy_stress: object          # UFL expression of sigma
@@ -294,8 +295,11 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
                              boundaries),
         degree)
     F_transport, mass = velocity_transport_forms(w, eta_s, modes, time)
+    upwind = problem.stress_family == "DG" and problem.stabilisation == "upwind"
+    jumps = (with_quadrature_degree(velocity_flux_jumps(w, eta_s, modes, time), degree)
+             if upwind else None)
     return Forms(F, J, P, with_quadrature_degree(F_transport, degree),
-                 with_quadrature_degree(mass, degree), modes, g, sigma, mode_stresses)
+                 with_quadrature_degree(mass, degree), jumps, modes, g, sigma, mode_stresses)
 
 
 def effective_viscosity(eta_s, modes, time):
@@ -339,6 +343,33 @@ def velocity_transport_forms(w, eta_s, modes, time):
     tau_eff = effective_relaxation_time(eta_s, modes, time)
     transport = ufl.dot(u + tau_eff * ufl.dot(ufl.grad(u), v), w_v) * ufl.dx
     return transport, ufl.dot(u, w_v) * ufl.dx
+
+
+def velocity_flux_jumps(w, eta_s, modes, time):
+    """The grid-scale part of the commutator's velocity block (``linear_solver="commutator"``
+    with DG stresses).
+
+    :func:`velocity_transport_forms` commutes E with the transport as in the continuum.
+    Discretely the stresses are transported with upwind fluxes, whose symmetric part
+    a_i int_{interior facets} |v.n|/2 [S_i] : [T_i] dS (module docstring) acts on the
+    jumps of E(u) across facets, which F does not see; where tau_eff |v|/h is not small
+    it damps the grid-scale part of the eliminated stress. Taking it into the transport
+    seen through E, K^{-1} E^T T_S E ~ M^{-1} F + tau_eff K^{-1} J_E, gives
+
+        S_v^{-1} ~ M^{-1} F (eta_eff K)^{-1} + (eta_eff K)^{-1} J (eta_eff K)^{-1},
+        J = eta_eff tau_eff int_{interior facets} |v.n|/2 [E(u)] : [E(w_v)] dS
+
+    (K as there, eta_eff K plus :func:`elastic_stiffness` in the solver). The skew part
+    of the fluxes and the inflow faces, taken in the same way, raised the count (README
+    "FEM solver")."""
+    W = w.function_space
+    u = ufl.split(ufl.TrialFunction(W))[VELOCITY]
+    w_v = ufl.TestFunctions(W)[VELOCITY]
+    v = ufl.split(w)[VELOCITY]
+    normal_speed = abs(ufl.dot(v("+"), ufl.FacetNormal(W.mesh)("+")))
+    weight = effective_viscosity(eta_s, modes, time) * effective_relaxation_time(eta_s, modes, time)
+    return weight * normal_speed / 2 * ufl.inner(ufl.jump(ufl.sym(ufl.grad(u))),
+                                                  ufl.jump(ufl.sym(ufl.grad(w_v)))) * ufl.dS
 
 
 def effective_relaxation_time(eta_s, modes, time):

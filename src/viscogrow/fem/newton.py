@@ -30,11 +30,13 @@ stress block, MUMPS made two ranks slower than one, on the pressure block it cos
 tenth of the 2-rank speed-up; conjugate gradients on M, even to 1e-13, doubled the outer
 count on the finest channel mesh). Where no boundary fixes the pressure level the
 constant pressure is the Jacobian's null space (``boundary.py``; a pinned dof made the
-count grow with 1/h even for a nearly viscous pore). On the channel and the manufactured
-solution its Krylov count stays bounded as h halves at fixed dt; on the viscoelastic
-pore (no-slip walls, stress boundary layers) it converges, but its count still grows with
-1/h, and with a traction-free outlet there it does not converge (the measurements:
-benchmarks/bench_fem_solver.py, README "FEM solver").
+count grow with 1/h even for a nearly viscous pore). Its Krylov count stays bounded as h
+halves at fixed dt where the flow is uniform along the transport (the channel) or the
+stresses' transport is small beside eta_eff (the manufactured solution with eta_s = eta);
+where the transport dominates over a cell of a non-uniform flow (the manufactured
+solution without solvent, the viscoelastic pore, with or without slip) it converges, but
+its count grows with 1/h, and the pore with a traction-free outlet does not converge
+(the measurements: benchmarks/bench_fem_solver.py, README "FEM solver").
 ``mumps`` stays the default of :class:`~viscogrow.fem.problem.FEMProblem`.
 
 ``petsc_options`` go verbatim into the solver's options prefix and override
@@ -112,36 +114,48 @@ def _pressure_null_space(A, W) -> PETSc.NullSpace:
 
 @dataclass
 class VelocityCommutator:
-    """The compiled F and M of ``forms.velocity_transport_forms`` and the velocity's
-    Dirichlet conditions (their rows become identity rows, as in the Jacobian)."""
+    """The compiled F and M of ``forms.velocity_transport_forms``, J of
+    ``forms.velocity_flux_jumps`` (None without upwind fluxes) and the velocity's
+    Dirichlet conditions (their rows become identity rows in F and M, as in the
+    Jacobian, and zero rows in J)."""
 
     transport: fem.Form
     mass: fem.Form
+    jumps: fem.Form | None
     bcs: list
+
+    def _matrices(self):
+        yield self.F, self.transport, 1.0
+        yield self.M, self.mass, 1.0
+        if self.jumps is not None:
+            yield self.J, self.jumps, 0.0
 
     def create(self):
         self.F = fem_petsc.create_matrix(self.transport)
         self.M = fem_petsc.create_matrix(self.mass)
+        self.J = None if self.jumps is None else fem_petsc.create_matrix(self.jumps)
 
     def assemble(self) -> None:
-        for matrix, form in ((self.F, self.transport), (self.M, self.mass)):
+        for matrix, form, diagonal in self._matrices():
             matrix.zeroEntries()
-            fem_petsc.assemble_matrix(matrix, form, self.bcs)
+            fem_petsc.assemble_matrix(matrix, form, self.bcs, diagonal=diagonal)
             matrix.assemble()
 
     def destroy(self) -> None:
-        self.F.destroy()
-        self.M.destroy()
+        for matrix, _, _ in self._matrices():
+            matrix.destroy()
 
 
 class CommutatorPC:
-    """petsc4py PC of the velocity block: y = M^{-1} F K^{-1} x (``forms.velocity_transport_forms``),
-    K the block's preconditioning matrix (eta_eff times the viscous operator). The two
-    solves are PETSc KSPs (options ``fieldsplit_velocity_stiffness_`` and ``_mass_``)."""
+    """petsc4py PC of the velocity block: y = M^{-1} F z + K^{-1} J z, z = K^{-1} x
+    (``forms.velocity_transport_forms``, ``forms.velocity_flux_jumps``), K the block's
+    preconditioning matrix (eta_eff times the viscous operator plus the elastic
+    stiffness). The solves are PETSc KSPs (options ``fieldsplit_velocity_stiffness_`` and
+    ``_mass_``); the second solve with K reuses its factors."""
 
     def __init__(self, commutator: VelocityCommutator, velocity: PETSc.IS, prefix: str):
         self.commutator, self.velocity, self.prefix = commutator, velocity, prefix
-        self.F = self.M = None
+        self.F = self.M = self.J = None
         self.stiffness = self.mass = None
         self.work = ()
 
@@ -150,6 +164,8 @@ class CommutatorPC:
         commutator = self.commutator
         self.F = commutator.F.createSubMatrix(self.velocity, self.velocity, self.F)
         self.M = commutator.M.createSubMatrix(self.velocity, self.velocity, self.M)
+        if commutator.J is not None:
+            self.J = commutator.J.createSubMatrix(self.velocity, self.velocity, self.J)
         if self.stiffness is None:
             self.stiffness, self.mass = (PETSc.KSP().create(pc.comm) for _ in range(2))
             for ksp, name in ((self.stiffness, "stiffness"), (self.mass, "mass")):
@@ -160,16 +176,20 @@ class CommutatorPC:
             ksp.setFromOptions()
             ksp.setUp()
         if not self.work:
-            self.work = K.createVecs()
+            self.work = (*K.createVecs(), K.createVecRight())
 
     def apply(self, pc, x, y) -> None:
-        first, second = self.work
+        first, second, third = self.work
         self.stiffness.solve(x, first)
         self.F.mult(first, second)
         self.mass.solve(second, y)
+        if self.J is not None:
+            self.J.mult(first, second)
+            self.stiffness.solve(second, third)
+            y.axpy(1.0, third)
 
     def destroy(self, pc) -> None:
-        for item in (self.F, self.M, self.stiffness, self.mass, *self.work):
+        for item in (self.F, self.M, self.J, self.stiffness, self.mass, *self.work):
             if item is not None:
                 item.destroy()
 

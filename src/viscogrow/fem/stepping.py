@@ -189,6 +189,8 @@ class TimeStepper:
         preconditioner = fem.form(forms.preconditioner) if iterative else None
         commutator = (VelocityCommutator(fem.form(forms.velocity_transport),
                                          fem.form(forms.velocity_mass),
+                                         None if forms.velocity_jumps is None
+                                         else fem.form(forms.velocity_jumps),
                                          self.dirichlet.velocity_bcs)
                       if problem.linear_solver == "commutator" else None)
         self.solver = NewtonSolver(residual, jacobian, preconditioner, self.w, self.dirichlet.bcs,
