@@ -18,10 +18,11 @@ iteration count grow with 1/h), Jacobi (pressure mass matrix).
 
 ``commutator``: the same multiplicative split (FGMRES, rtol 1e-8), with the velocity
 block the transport-commutator approximation of the eliminated-stress Schur complement,
-M^{-1} F K_S^{-1} (``forms.velocity_transport_forms``; a petsc4py PC composed of two
-solves and a product, :class:`CommutatorPC`), K_S the eta_eff viscous operator plus the
-present stresses' upper-convected and transport terms (``forms.elastic_stiffness``), and
-the pressure block the pressure-space transport -F_p/eta_eff (``forms.pressure_transport``).
+M^{-1} F K_S^{-1} (``forms.velocity_transport_forms``), with DG stresses plus the
+grid-scale term K_S^{-1} J K_S^{-1} of their upwind fluxes (``forms.velocity_flux_jumps``;
+a petsc4py PC of solves and products, :class:`CommutatorPC`), K_S the eta_eff viscous
+operator plus the present stresses' upper-convected and transport terms
+(``forms.elastic_stiffness``), and the pressure block the pressure-space transport -F_p/eta_eff (``forms.pressure_transport``).
 Where the flow is uniform the approximation is exact and the outer iteration ends in
 three steps, so the block solves must be exact to well below the outer rtol, or Newton
 takes an extra iteration: the stiffness K_S (not symmetric) and the mass M factored by
