@@ -22,7 +22,8 @@ M^{-1} F K_S^{-1} (``forms.velocity_transport_forms``), with DG stresses plus th
 grid-scale term K_S^{-1} J K_S^{-1} of their upwind fluxes (``forms.velocity_flux_jumps``;
 a petsc4py PC of solves and products, :class:`CommutatorPC`), K_S the eta_eff viscous
 operator plus the present stresses' upper-convected and transport terms
-(``forms.elastic_stiffness``), and the pressure block the pressure-space transport -F_p/eta_eff (``forms.pressure_transport``).
+(``forms.elastic_stiffness``), and the pressure block the pressure-space transport
+-F_p/eta_eff (``forms.pressure_transport``).
 Where the flow is uniform the approximation is exact and the outer iteration ends in
 three steps, so the block solves must be exact to well below the outer rtol, or Newton
 takes an extra iteration: the stiffness K_S (not symmetric) and the mass M factored by
