@@ -20,11 +20,12 @@ both ends (its convergence with the grain mesh).
 
 ``--reach`` prints a third table instead (issue 12): both grain cells under UCM and with
 a small solvent (beta = eta_s/(eta_s + eta_p) = 0.1, eta_p + eta_s = 1), DG stresses
-with and without DEVSS-G, on three grain meshes: where the branch ends, and so whether
-the end moves with the mesh (numerical) or stays (physical).
+alone, with DEVSS-G and with grad-div (gamma = 3 and 10), on three grain meshes: where the
+branch ends, and so whether the end moves with the mesh (numerical) or stays (physical).
 
-    .venv/bin/python benchmarks/bench_pore_limit.py [--quick | --reach ["single grain"] [packing]]
-    # --quick: the coarser meshes only
+    .venv/bin/python benchmarks/bench_pore_limit.py [--quick | --reach [CELL ...] [METHOD ...]]
+    # --quick: the coarser meshes only; CELL: "single grain", packing;
+    # METHOD: stress, DEVSS-G, grad-div=3, grad-div=10 (default: all)
 """
 from __future__ import annotations
 
@@ -121,7 +122,7 @@ def grain_table(quick: bool):
                       f"{drag_gtau:>10.3g}{seconds:>10.1f}", flush=True)
 
 
-def reach_table(cells):
+def reach_table(cells, methods):
     print("\ngrain cells, g = 1, no-slip, DG stresses: end of the continuation in g tau")
     print("| cell | beta | method | " + " | ".join(f"h_grain {h:g}" for h in REACH_MESHES)
           + " | wall [s] |")
@@ -129,10 +130,10 @@ def reach_table(cells):
     for name in cells:
         cell = GRAIN_CELLS[name][0]
         for beta in (0.0, 0.1):
-            for method, devss in (("stress", False), ("DEVSS-G", True)):
+            for method in methods:
                 ends, wall = [], 0.0
                 for size in REACH_MESHES:
-                    end, seconds = grain_cell_end(cell, size, "stress", devss=devss,
+                    end, seconds = grain_cell_end(cell, size, "stress", **REACH_METHODS[method],
                                                   viscosity=1 - beta, solvent_viscosity=beta)
                     ends.append(end)
                     wall += seconds
@@ -141,11 +142,14 @@ def reach_table(cells):
 
 
 REACH_MESHES = (0.05, 0.025, 0.0125)
+REACH_METHODS = {"stress": {}, "DEVSS-G": {"devss": True}, "grad-div=3": {"grad_div": 3.0},
+                 "grad-div=10": {"grad_div": 10.0}}
 
 if __name__ == "__main__":
-    if "--reach" in sys.argv[1:]:  # optionally followed by the cells' names
-        named = [arg for arg in sys.argv[sys.argv.index("--reach") + 1:] if arg in GRAIN_CELLS]
-        reach_table(named or list(GRAIN_CELLS))
+    if "--reach" in sys.argv[1:]:  # optionally followed by cells' and methods' names
+        named = sys.argv[sys.argv.index("--reach") + 1:]
+        reach_table([arg for arg in named if arg in GRAIN_CELLS] or list(GRAIN_CELLS),
+                    [arg for arg in named if arg in REACH_METHODS] or list(REACH_METHODS))
     else:
         quick = "--quick" in sys.argv[1:]
         main(quick)

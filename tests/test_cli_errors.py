@@ -34,6 +34,8 @@ CORPUS = [
      [], "porous.mesh.corner_size: not used here: the grain cell has no jet corner"),
     ("corner-radius-without-size", "scene: porous\nmodel: fem\nmaterial: {eta: 1, tau: 0.1}\n"
      "porous: {mesh: {corner_radius: 0.25}}\n", [], "corner_radius: needs corner_size"),
+    ("negative-grad-div", "scene: porous\nmodel: fem\nmaterial: {eta: 1, tau: 0.1}\n"
+     "porous: {fem: {grad_div: -1}}\n", [], "porous.fem.grad_div: expected a number >= 0"),
     ("growing-cylinder", "scene: cylinder\nmaterial: {eta: 0.41, tau: 0.5}\n", [],
      "growth.rate: expected 0: the benchmark is the non-growing Oldroyd-B flow"),
     ("time-in-cylinder", "scene: cylinder\ngrowth: {rate: 0}\ntime: {end: 2}\n", [],

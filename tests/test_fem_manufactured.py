@@ -13,7 +13,8 @@ without removing its mean).
 
 - fields inside the discrete spaces (v in P2, p in P1, S in P1) with S linear in t
   are reproduced to solver precision, DG stresses with upwind fluxes and CG stresses
-  with SUPG, with and without DEVSS-G, for three modes (a viscous one added);
+  with SUPG, with and without DEVSS-G, and with grad-div, for three modes (a viscous
+  one added);
 - smooth fields (S linear in t, so the error is the spatial one): rates on four
   meshes, DG stresses, DG log-conformation (a non-uniform stress), CG with SUPG and
   DG stresses with DEVSS-G, and SUPG's gain over plain Galerkin;
@@ -65,22 +66,25 @@ def test_fields_meet_the_boundary_assumptions():
         assert signs["wall_right"][0] > 0 and signs["top"][0] > 0
 
 
-@pytest.mark.parametrize("family, stabilisation, devss", [
-    ("DG", "upwind", False), ("CG", "supg", False), ("DG", "upwind", True), ("CG", "supg", True)])
-def test_fields_in_the_discrete_spaces_are_exact(family, stabilisation, devss):
+@pytest.mark.parametrize("family, stabilisation, devss, grad_div", [
+    ("DG", "upwind", False, 0.0), ("CG", "supg", False, 0.0), ("DG", "upwind", True, 0.0),
+    ("CG", "supg", True, 0.0), ("DG", "upwind", False, 10.0)])
+def test_fields_in_the_discrete_spaces_are_exact(family, stabilisation, devss, grad_div):
     """Maxwell + elastic + viscous (tau = 0) modes, polynomial fields, S linear in t,
     BDF2: every difference quotient is exact for S and the fields lie in P2 x P1 x P1^3,
     so the discrete solution is the exact one (the SUPG term is consistent: it
     vanishes on the exact solution; so do DEVSS-G's, as grad v of the global quadratic v
-    lies in G's continuous P1: measured 2e-11 and 4e-13). What remains is the Newton tolerance (update below
-    1e-9 of the solution; quadratic convergence leaves ~1e-13, measured 1e-13 -
-    7e-13); relative errors must stay below 1e-9."""
+    lies in G's continuous P1: measured 2e-11 and 4e-13; and grad-div's, div v = g
+    pointwise for the exact v and the non-uniform g). What remains is the Newton
+    tolerance (update below 1e-9 of the solution; quadratic convergence leaves ~1e-13,
+    measured 1e-13 - 7e-13); relative errors must stay below 1e-9."""
     material = Material(MODES + (MaxwellMode.from_parameters(tau=0.0, eta=0.5),),
                         solvent_viscosity=0.3)
     solution = ManufacturedSolution(polynomial_fields(scales=(1.0, 2.0, 0.5)), material,
                                     DRAG, SLIP)
     errors = final_errors(solution, mesh(0.5), end_time=STEPS * DT, dt=DT,
-                          stress_family=family, stabilisation=stabilisation, devss=devss)
+                          stress_family=family, stabilisation=stabilisation, devss=devss,
+                          grad_div=grad_div)
     assert max(errors.values()) < 1e-9, errors
 
 

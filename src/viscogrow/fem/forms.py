@@ -52,6 +52,19 @@ steady state): in the viscous limit S = eta_p E_G and the momentum equation is t
 Stokes problem in v again, whatever the stress space. The terms are consistent (G = grad v
 on the exact solution) and the Cauchy stress sigma keeps E(v).
 
+Grad-div (``problem.grad_div`` = gamma > 0; Olshanskii & Reusken 2004, John et al.,
+SIAM Rev. 59 (2017) 492) penalises the divergence error of the Taylor-Hood velocity,
+which satisfies div v = g only weakly (against P_{k-1}):
+
+    F_v += int gamma eta_eff (div v - g) div w_v dx,
+
+eta_eff = eta_s + sum_i eta_i,eff (:func:`effective_viscosity`); consistent, as the exact
+solution has div v = g. At a no-slip wall grad v = (d_n v) n^T, whose eigenvalue
+n.d_n v is the pointwise div v (g exactly; several g on the grain cells' walls,
+README "Grains"): the upper-convected terms see it where no transport carries the
+stress away, and the local operator S/tau - K S - S K^T becomes singular once
+tau (div v - g/2) reaches 1/2. The penalty pulls div v towards g there.
+
 The boundary terms (a Navier slip's int xi v.w_v ds, prescribed tractions' -int h.w_v ds)
 and the entering stress S_in belong to the boundary conditions (``boundary.py``), which
 also give their strong parts. Every parameter is a ``fem.Constant`` so one compiled
@@ -286,6 +299,9 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
         alpha = effective_viscosity(0, modes, time)
         F += alpha * ufl.inner(strain_rate - constitutive_strain_rate, ufl.grad(w_v)) * ufl.dx
         F += ufl.inner(G - ufl.grad(v), H) * ufl.dx
+    if problem.grad_div:
+        gamma = _constant(mesh, problem.grad_div) * effective_viscosity(eta_s, modes, time)
+        F += gamma * (ufl.div(v) - g) * ufl.div(w_v) * ufl.dx  # grad-div (docstring)
 
     degree = quadrature_degree(problem)
     F = with_quadrature_degree(F, degree)
@@ -460,6 +476,9 @@ def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, mode_st
         P += pressure_transport(p, q, ufl.split(w)[VELOCITY], eta_s, modes, time)
     else:
         P += -p * q / eta_eff * ufl.dx
+    if problem.grad_div:
+        P += (_constant(problem.mesh, problem.grad_div) * eta_eff * ufl.div(u) * ufl.div(w_v)
+              * ufl.dx)
     if problem.drag:
         P += _constant(problem.mesh, problem.drag) * ufl.dot(u, w_v) * ufl.dx
     for boundary, condition in boundaries:

@@ -77,6 +77,7 @@ class FEMProblem:
     stabilisation: str = "upwind"        # DG: "upwind" | "none";  CG: "supg" | "none"
     stress_formulation: str = "stress"   # "stress" | "log_conformation" (fem.conformation)
     devss: bool = False                  # DEVSS-G: a projected velocity gradient (forms.py)
+    grad_div: float = 0.0                # grad-div penalty gamma (forms.py); 0: none
     mesh_motion: str = "fixed"           # "fixed" | "lagrangian" | "graph" (mesh_motion.py)
     graph_faces: tuple[str, ...] = ()    # "graph": nodes keep x between these (lower, upper) faces
     drag: float = 0.0                    # substrate drag coefficient Gamma
@@ -122,6 +123,8 @@ class FEMProblem:
         if unknown:
             raise ValueError(f"boundary conditions on unknown boundaries {sorted(unknown)} "
                              f"(the mesh has {sorted(self.boundary_names)})")
+        if not self.grad_div >= 0:
+            raise ValueError(f"grad_div: expected a number >= 0, got {self.grad_div}")
         if not self.dt > 0 or not self.end_time > 0:
             raise ValueError("dt and end_time must be positive")
 

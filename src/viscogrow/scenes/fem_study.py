@@ -121,7 +121,8 @@ class DiscretisationSection(Section):
     """Time scheme (euler: order 1, bdf2: order 2), adaptive step, elements
     (Taylor-Hood P2/P1 for v, p; stresses DG with upwind fluxes or CG with SUPG; the
     stress unknowns themselves or their log-conformation, ``stress_formulation``;
-    ``devss``: DEVSS-G, a projected velocity gradient in the constitutive equation,
+    ``devss``: DEVSS-G, a projected velocity gradient in the constitutive equation, and
+    ``grad_div``, a penalty gamma >= 0 on the velocity's divergence error, both
     :mod:`viscogrow.fem.forms`), substrate drag Gamma, Newton iterations per solve and
     halvings of dt when a step fails (``max_step_cuts``), a checkpoint every n steps
     (``checkpoint_every``, 0: none; ``viscogrow run --resume`` continues an interrupted
@@ -139,6 +140,7 @@ class DiscretisationSection(Section):
     stabilisation: str = "upwind"
     stress_formulation: str = "stress"
     devss: bool = False
+    grad_div: NonNegativeNumber = 0.0
     drag: NonNegativeNumber = 0.0
     linear_solver: str = "mumps"
     petsc_options: dict[str, Union[str, float, int, bool]] = Field(default_factory=dict)
@@ -228,7 +230,8 @@ def discretisation(options: DiscretisationSection, context: RunContext, comm) ->
         adaptive=options.adaptive, time_tolerance=options.time_tolerance,
         velocity_degree=options.velocity_degree, stress_degree=options.stress_degree,
         stress_family=options.stress_family, stabilisation=options.stabilisation,
-        stress_formulation=options.stress_formulation, devss=options.devss, drag=options.drag,
+        stress_formulation=options.stress_formulation, devss=options.devss,
+        grad_div=options.grad_div, drag=options.drag,
         linear_solver=options.linear_solver,
         petsc_options=dict(options.petsc_options),
         max_newton_iterations=options.max_newton_iterations, max_step_cuts=options.max_step_cuts,

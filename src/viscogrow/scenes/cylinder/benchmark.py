@@ -67,6 +67,7 @@ class CylinderParameters:
     stress_formulation: str = "stress"
     stress_family: str = "DG"         # "DG" (upwind fluxes) | "CG" (SUPG)
     devss: bool = True                # DEVSS-G (viscogrow.fem.forms; README: the default)
+    grad_div: float = 0.0             # the grad-div penalty gamma (viscogrow.fem.forms)
     wake_points: int = 201
     steady_time: float = 1e8          # in units of tau (1 at Wi = 0)
 
@@ -107,6 +108,7 @@ def cylinder_problem(params: CylinderParameters, mesh, facet_tags, names, relaxa
         max_step_cuts=0, stress_formulation=params.stress_formulation,
         stress_family=params.stress_family,
         stabilisation="upwind" if params.stress_family == "DG" else "supg", devss=params.devss,
+        grad_div=params.grad_div,
         initial_velocity=None if velocity is None else (lambda x: velocity),
         initial_stress=None if stress is None else (lambda x, i: stress))
 

@@ -7,7 +7,7 @@ from typing import Literal, Optional
 from pydantic import Field
 
 from ...fem.problem import CHOICES
-from ...schema import PositiveNumber, Section as _Base, given, unused_key
+from ...schema import NonNegativeNumber, PositiveNumber, Section as _Base, given, unused_key
 
 StressFormulation = Literal[CHOICES["stress_formulation"]]
 StressFamily = Literal[CHOICES["stress_family"]]
@@ -32,11 +32,13 @@ class FEMSection(_Base):
     """``cylinder.fem:`` ``stress_formulation`` (``stress`` or ``log_conformation``),
     ``stress_family`` (``DG``, upwind fluxes, or ``CG``, SUPG; CG needs DG's stress
     formulation), ``devss`` (DEVSS-G: a projected velocity gradient in the constitutive
-    equation, :mod:`viscogrow.fem.forms`) and ``xdmf`` (write the last converged fields)."""
+    equation, :mod:`viscogrow.fem.forms`), ``grad_div`` (the grad-div penalty gamma >= 0
+    on the velocity's divergence error) and ``xdmf`` (write the last converged fields)."""
 
     stress_formulation: StressFormulation = "stress"
     stress_family: StressFamily = "DG"
     devss: bool = True   # the README's stabilisation table: further and nearer the published K
+    grad_div: NonNegativeNumber = 0.0
     xdmf: bool = False
 
 

@@ -46,6 +46,7 @@ class GrainCellParameters:
     steady_time: float = 1e8          # in units of 1/g, else tau, else 1
     stress_formulation: str = "stress"  # | "log_conformation" (viscogrow.fem.conformation)
     devss: bool = False               # DEVSS-G (viscogrow.fem.forms)
+    grad_div: float = 0.0             # the grad-div penalty gamma (viscogrow.fem.forms)
 
     def __post_init__(self):
         if not self.slip > 0:
@@ -101,4 +102,5 @@ def grain_cell_parameters(config):
         growth_rate=config.growth.expression.value(), mean_inflow=section.mean_inflow,
         mesh_size=mesh.size, grain_mesh_size=mesh.grain_size,
         continuation_step=section.continuation_step,
-        stress_formulation=section.fem.stress_formulation, devss=section.fem.devss)
+        stress_formulation=section.fem.stress_formulation, devss=section.fem.devss,
+        grad_div=section.fem.grad_div)

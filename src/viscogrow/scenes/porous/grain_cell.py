@@ -34,8 +34,11 @@ packing's in its narrow gaps): the thin stress boundary layers on the grains, th
 high-Weissenberg limit of the DG1 stresses, end the branch, not g tau itself: the end
 moves with the grain mesh. With ``stress_formulation="log_conformation"``
 (:mod:`viscogrow.fem.conformation`) the branches reach 0.213 (0.225) and 0.063
-(0.075) (benchmarks/bench_pore_limit.py). (The empty cell follows the reduced model
-at g tau = 0.1, tests/test_grain_cell.py.)
+(0.075) (benchmarks/bench_pore_limit.py). What ends them is the velocity's divergence
+error at the no-slip grains, where grad v's eigenvalue is the pointwise div v and the
+local upper-convected operator turns singular (README "Grains"); ``grad_div``
+(:mod:`viscogrow.fem.forms`) reduces that error and takes the branches further. (The
+empty cell follows the reduced model at g tau = 0.1, tests/test_grain_cell.py.)
 
 Effective permeability. Darcy's law for the cell relates the superficial mean
 velocity <v_y> = Q(y)/(2W) to the gradient of the mean pressure over cross-sections
@@ -138,6 +141,7 @@ def grain_cell_problem(params: GrainCellParameters, mesh, facet_tags, names,
         growth_rate=params.growth_rate,
         steady_time=params.steady_time * params.time_scale, max_step_cuts=0,
         stress_formulation=params.stress_formulation, devss=params.devss,
+        grad_div=params.grad_div,
         initial_velocity=None if velocity is None else (lambda x: velocity),
         initial_stress=None if stress is None else (lambda x, i: stress))
 

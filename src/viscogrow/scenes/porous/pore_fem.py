@@ -158,6 +158,7 @@ class PoreFEMParameters:
     steady_steps: int = 1             # ... marched in this many implicit-Euler steps
     stress_formulation: str = "stress"  # | "log_conformation" (viscogrow.fem.conformation)
     devss: bool = False               # DEVSS-G (viscogrow.fem.forms)
+    grad_div: float = 0.0             # the grad-div penalty gamma (viscogrow.fem.forms)
 
     def __post_init__(self):
         for key, allowed in (("drive", get_args(Drive)), ("outlet", get_args(Outlet))):
@@ -270,7 +271,8 @@ def pore_problem(params: PoreFEMParameters, reduced: PoreSolution | None = None,
         growth_rate=params.growth_rate,
         steady_time=params.steady_time * reduced.parameters.time_scale,
         steps=params.steady_steps, stress_formulation=params.stress_formulation,
-        devss=params.devss, initial_stress=start_stress, initial_velocity=start_velocity)
+        devss=params.devss, grad_div=params.grad_div, initial_stress=start_stress,
+        initial_velocity=start_velocity)
     return problem, reduced
 
 
@@ -437,7 +439,8 @@ def pore_fem_parameters(config) -> PoreFEMParameters:
         drive=section.drive, outlet=section.outlet, mesh_size=mesh.size,
         wall_mesh_size=mesh.wall_size, corner_mesh_size=mesh.corner_size,
         corner_radius=mesh.corner_radius, reduced_points=section.points,
-        stress_formulation=section.fem.stress_formulation, devss=section.fem.devss)
+        stress_formulation=section.fem.stress_formulation, devss=section.fem.devss,
+        grad_div=section.fem.grad_div)
 
 
 def run_pore_fem(config, context: RunContext) -> RunResult:

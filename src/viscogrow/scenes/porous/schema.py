@@ -70,10 +70,13 @@ class PoreFEMSection(_Base):
     ``stress`` or ``log_conformation`` (:mod:`viscogrow.fem.conformation`; the grain cell
     converges about twice as far in g tau with it); ``devss``: DEVSS-G, a projected
     velocity gradient in the constitutive equation (:mod:`viscogrow.fem.forms`);
+    ``grad_div``: the grad-div penalty gamma >= 0 on the velocity's divergence error
+    (:mod:`viscogrow.fem.forms`; README "Grains": it takes the grain cells further);
     ``xdmf``: write the fields."""
 
     stress_formulation: StressFormulation = "stress"
     devss: bool = False
+    grad_div: NonNegativeNumber = 0.0
     xdmf: bool = True
     _refuse_moved = _moved({"geometry": "geometry", "grains": "grains", "length": "mesh.length",
                             "drive": "drive", "outlet": "outlet", "start": "start",
