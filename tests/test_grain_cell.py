@@ -180,7 +180,7 @@ def test_grad_div_continues_the_single_grain_past_the_stress_formulation():
     where the divergence error at the grain's wall makes the local upper-convected
     operator singular (README "Grains"); with the penalty the branch reaches 0.15
     (measured end 0.297 in steps of 0.025). Its k_cell at g tau = 0.05 agrees with the
-    stress formulation's within their discretisation difference (measured MEASURED;
+    stress formulation's within their discretisation difference (measured 1.0e-3;
     bound 5e-3, as for log-conformation)."""
     cell = dict(half_width=1.0, length=4.0, grains=((0.0, 2.0, 0.3),), growth_rate=1.0,
                 mesh_size=0.25, grain_mesh_size=0.05, continuation_step=0.05)
