@@ -17,7 +17,7 @@ index into :data:`METHODS` (default 1, DEVSS-G with DG stresses: the scene's def
 ``--stabilisation`` prints the stabilisation table instead: on the meshes ``--meshes``
 (indices, default the three coarsest),
 each method (stress or log-conformation unknowns, DG/upwind or CG/SUPG stresses, with
-or without DEVSS-G) continued to ``--weissenberg`` or its end: the largest Wi reached,
+or without DEVSS-G, with grad-div) continued to ``--weissenberg`` or its end: the largest Wi reached,
 K at Wi = 0.6 and 0.9, wall time, Newton iterations and the time per Newton iteration
 (one assembly and one MUMPS solve: the cost of a solve).
 """
@@ -46,6 +46,8 @@ METHODS = [
     ("DG log-conformation + DEVSS-G", {"stress_formulation": "log_conformation", "devss": True}),
     ("CG/SUPG stress", {"stress_family": "CG", "devss": False}),
     ("CG/SUPG stress + DEVSS-G", {"stress_family": "CG", "devss": True}),
+    ("DG stress + grad-div 3", {"devss": False, "grad_div": 3.0}),
+    ("DG stress + DEVSS-G + grad-div 3", {"devss": True, "grad_div": 3.0}),
 ]
 
 
