@@ -17,8 +17,8 @@ index into :data:`METHODS` (default 1, DEVSS-G with DG stresses: the scene's def
 ``--stabilisation`` prints the stabilisation table instead: on the meshes ``--meshes``
 (indices, default the three coarsest),
 each method (stress or log-conformation unknowns, DG/upwind or CG/SUPG stresses, with
-or without DEVSS-G, with grad-div) continued to ``--weissenberg`` or its end: the largest Wi reached,
-K at Wi = 0.6 and 0.9, wall time, Newton iterations and the time per Newton iteration
+or without DEVSS-G, with grad-div) continued to ``--weissenberg`` or its end: the largest
+Wi reached, K at Wi = 0.6 and 0.9, wall time, Newton iterations and the time per Newton iteration
 (one assembly and one MUMPS solve: the cost of a solve).
 """
 from __future__ import annotations

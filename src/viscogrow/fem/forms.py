@@ -300,8 +300,7 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
         F += alpha * ufl.inner(strain_rate - constitutive_strain_rate, ufl.grad(w_v)) * ufl.dx
         F += ufl.inner(G - ufl.grad(v), H) * ufl.dx
     if problem.grad_div:
-        gamma = _constant(mesh, problem.grad_div) * effective_viscosity(eta_s, modes, time)
-        F += gamma * (ufl.div(v) - g) * ufl.div(w_v) * ufl.dx  # grad-div (docstring)
+        F += grad_div_penalty(problem, ufl.div(v) - g, w_v, effective_viscosity(eta_s, modes, time))
 
     degree = quadrature_degree(problem)
     F = with_quadrature_degree(F, degree)
@@ -316,6 +315,13 @@ def growing_maxwell_forms(problem: FEMProblem, w: fem.Function, w_old: fem.Funct
              if upwind else None)
     return Forms(F, J, P, with_quadrature_degree(F_transport, degree),
                  with_quadrature_degree(mass, degree), jumps, modes, g, sigma, mode_stresses)
+
+
+def grad_div_penalty(problem: FEMProblem, divergence_error, w_v, eta_eff):
+    """int gamma eta_eff (div v - g) div w_v dx (module docstring), ``divergence_error``
+    = div v - g in the residual, div u in the preconditioner."""
+    gamma = _constant(problem.mesh, problem.grad_div)
+    return gamma * eta_eff * divergence_error * ufl.div(w_v) * ufl.dx
 
 
 def effective_viscosity(eta_s, modes, time):
@@ -477,8 +483,7 @@ def block_preconditioner(problem: FEMProblem, w, stress_residual, modes, mode_st
     else:
         P += -p * q / eta_eff * ufl.dx
     if problem.grad_div:
-        P += (_constant(problem.mesh, problem.grad_div) * eta_eff * ufl.div(u) * ufl.div(w_v)
-              * ufl.dx)
+        P += grad_div_penalty(problem, ufl.div(u), w_v, eta_eff)
     if problem.drag:
         P += _constant(problem.mesh, problem.drag) * ufl.dot(u, w_v) * ufl.dx
     for boundary, condition in boundaries:
