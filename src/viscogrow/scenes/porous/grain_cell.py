@@ -34,10 +34,11 @@ packing's in its narrow gaps): the thin stress boundary layers on the grains, th
 high-Weissenberg limit of the DG1 stresses, end the branch, not g tau itself: the end
 moves with the grain mesh. With ``stress_formulation="log_conformation"``
 (:mod:`viscogrow.fem.conformation`) the branches reach 0.213 (0.225) and 0.063
-(0.075) (benchmarks/bench_pore_limit.py). What ends them is the velocity's divergence
-error at the no-slip grains, where grad v's eigenvalue is the pointwise div v and the
-local upper-convected operator turns singular (README "Grains"); ``grad_div``
-(:mod:`viscogrow.fem.forms`) reduces that error and takes the branches further. (The
+(0.075) (benchmarks/bench_pore_limit.py). What ends them first is the velocity's
+divergence error at the no-slip grains, where grad v's eigenvalue is the pointwise div v
+and the local upper-convected operator turns singular (README "Grains"); ``grad_div``
+(:mod:`viscogrow.fem.forms`) reduces that error and takes the branches further, to where
+the stress at the grains' rear stagnation points ends them, still mesh-dependent. (The
 empty cell follows the reduced model at g tau = 0.1, tests/test_grain_cell.py.)
 
 Effective permeability. Darcy's law for the cell relates the superficial mean
