@@ -208,6 +208,23 @@ def test_continuous_supg_stresses_with_solvent(channel):
     assert np.allclose(wall_stress(continuous), wall_stress(discontinuous), rtol=1e-9, atol=0)
 
 
+_WANDERING = [2e-6, 5e-6, 3e-6, 6e-6, 2.5e-6, 4e-6] * 4  # 24 iterates at one level
+
+
+@pytest.mark.parametrize("norms, stalled", [
+    ([2.4e1, 8.8e-6] + _WANDERING, True),              # a grain cell's end (README "Grains")
+    ([5.0e1, 3.3e1, 6.7e3, 8.0e3, 4.8e8], False),       # diverging
+    ([10 * 0.5**k for k in range(26)], False),          # linear, never near a solution early
+    ([10, 1e-5] + [1e-5 * 0.2**k for k in range(1, 25)], False),  # near, and still gaining
+])
+def test_a_newton_stalled_near_a_solution_is_told_apart(norms, stalled):
+    """The failure line's "nearly singular Jacobian": |F| down by 1e5 within the first half,
+    less than a factor 10 gained in the second (viscogrow.fem.newton.stalled)."""
+    from viscogrow.fem.newton import stalled as newton_stalled
+
+    assert newton_stalled(norms) is stalled
+
+
 def test_a_failed_newton_reports_its_own_residual_history(channel):
     """After solves that converged, a solve stopped after one iteration reports two norms
     of |F|: its initial residual and one iterate, not the earlier solves' history."""

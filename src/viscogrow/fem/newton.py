@@ -90,6 +90,26 @@ COMMUTATOR = {
 SOLVER_OPTIONS = {"mumps": MUMPS, "fieldsplit": FIELDSPLIT, "commutator": COMMUTATOR}
 
 
+STALL_REDUCTION = 1e-5  # |F| fell to this fraction of its start (near a solution) ...
+STALL_PROGRESS = 0.1    # ... and the later half of the iterations gained less than 1/this
+
+
+def stalled(norms) -> bool:
+    """Whether a failed Newton history of |F| (``norms``, one per iterate) stalled near a
+    solution: |F| fell to STALL_REDUCTION of its start within the first half of the
+    iterations, and the second half lowered it by less than a factor 1/STALL_PROGRESS.
+    With a regular Jacobian Newton converges quadratically from there; with these exact
+    (LU) solves a stall means a nearly singular Jacobian: a fold of the branch or a
+    singularity of the discretisation (README "Grains": the grain cells' ends, |F| 2.4e1,
+    8.8e-6, then 24 iterations at 1e-6)."""
+    norms = np.asarray(norms, dtype=float)
+    if len(norms) < 4 or not np.isfinite(norms).all():
+        return False
+    half = len(norms) // 2
+    early = norms[:half + 1].min()
+    return bool(early <= STALL_REDUCTION * norms[0] and norms[half:].min() > STALL_PROGRESS * early)
+
+
 def _owned_global_dofs(W, sub: int) -> np.ndarray:
     """Global indices of the owned dofs of sub-space ``sub`` of W."""
     _, local = W.sub(sub).collapse()
@@ -297,20 +317,27 @@ class NewtonSolver:
         return self.snes.getIterationNumber(), self.snes.getLinearSolveIterations()
 
     def failure(self, error: Exception) -> str:
-        """What went wrong in the last solve, in a few words (SNES reason, |F|, and the
-        history of |F| over the iterations: its first three and last three values)."""
+        """What went wrong in the last solve, in a few words (SNES reason, |F|, the
+        history of |F| over the iterations: its first three and last three values, and
+        whether it :func:`stalled` at a nearly singular Jacobian)."""
         if isinstance(error, PETSc.Error):
             reasons = {value: name for name, value in vars(PETSc.SNES.ConvergedReason).items()
                        if isinstance(value, int)}
             reason = self.snes.getConvergedReason()
             if reason == 0:  # stopped before a reason was set, e.g. a NaN residual
                 return f"Newton stopped by PETSc error {getattr(error, 'ierr', '?')} (NaN or Inf?)"
+            norms = self.snes.getConvergenceHistory()[0]
+            singular = ("; stalled near a solution: the Jacobian is nearly singular (a fold "
+                        "of the branch, or a singularity of the discretisation)"
+                        if stalled(norms) else "")
             return (f"Newton {reasons.get(reason, reason)} after {self.snes.getIterationNumber()} "
-                    f"iterations, |F| = {self.snes.getFunctionNorm():.3e}{self._history()}")
+                    f"iterations, |F| = {self.snes.getFunctionNorm():.3e}{self._history(norms)}"
+                    f"{singular}")
         return str(error).splitlines()[0]
 
-    def _history(self) -> str:
-        norms = [f"{value:.1e}" for value in self.snes.getConvergenceHistory()[0]]
+    @staticmethod
+    def _history(history) -> str:
+        norms = [f"{value:.1e}" for value in history]
         if len(norms) > 6:
             norms = norms[:3] + ["..."] + norms[-3:]
         return f" (|F| history {' '.join(norms)})" if norms else ""
