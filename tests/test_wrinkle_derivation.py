@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 import sympy as sp
+from scipy.integrate import trapezoid
 
 from viscogrow.material import Material, MaxwellMode
 from viscogrow.reduced import wrinkle_derivation as derivation
@@ -92,7 +93,7 @@ def test_elastic_bending_stiffness_is_plane_strain():
         a = params.thickness * math.exp(g * solution["t"][-1])
         torque = (4 * a**3 / 3) * params.k**2 * (solution["m_xx"][-1] - solution["m_yy"][-1])
         Y = params.initial_amplitude * solution["amplitude"]
-        bent = Y[-1] - Y[0] + g * np.trapz(Y, solution["t"])
+        bent = Y[-1] - Y[0] + g * trapezoid(Y, solution["t"])
         assert bent > 0
         stiffness = -torque / (params.k**4 * bent)
         assert stiffness == pytest.approx(factor * 4 * modulus * (2 * a)**3 / 12, rel=2e-3)
