@@ -98,10 +98,10 @@ def stalled(norms) -> bool:
     """Whether a failed Newton history of |F| (``norms``, one per iterate) stalled near a
     solution: |F| fell to STALL_REDUCTION of its start within the first half of the
     iterations, and the second half lowered it by less than a factor 1/STALL_PROGRESS.
-    With a regular Jacobian Newton converges quadratically from there; with these exact
-    (LU) solves a stall means a nearly singular Jacobian: a fold of the branch or a
+    With a regular Jacobian Newton converges quadratically from there; with exact (LU)
+    solves a stall means a nearly singular Jacobian: a fold of the branch or a
     singularity of the discretisation (README "Grains": the grain cells' ends, |F| 2.4e1,
-    8.8e-6, then 24 iterations at 1e-6)."""
+    8.8e-6, then 24 iterations at 1e-6); with Krylov solves it may be their tolerance."""
     norms = np.asarray(norms, dtype=float)
     if len(norms) < 4 or not np.isfinite(norms).all():
         return False
@@ -327,9 +327,11 @@ class NewtonSolver:
             if reason == 0:  # stopped before a reason was set, e.g. a NaN residual
                 return f"Newton stopped by PETSc error {getattr(error, 'ierr', '?')} (NaN or Inf?)"
             norms = self.snes.getConvergenceHistory()[0]
-            singular = ("; stalled near a solution: the Jacobian is nearly singular (a fold "
-                        "of the branch, or a singularity of the discretisation)"
-                        if stalled(norms) else "")
+            exact = self.snes.getKSP().getType() == PETSc.KSP.Type.PREONLY
+            cause = ("the Jacobian is nearly singular (a fold of the branch, or a singularity "
+                     "of the discretisation)" if exact else
+                     "inexact linear solves or a nearly singular Jacobian")
+            singular = f"; stalled near a solution: {cause}" if stalled(norms) else ""
             return (f"Newton {reasons.get(reason, reason)} after {self.snes.getIterationNumber()} "
                     f"iterations, |F| = {self.snes.getFunctionNorm():.3e}{self._history(norms)}"
                     f"{singular}")
