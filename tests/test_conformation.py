@@ -81,3 +81,21 @@ def test_channel_log_conformation_is_the_stress_formulation(gtau):
     material = Material((MaxwellMode.from_parameters(mu=1.0, tau=1.0),))
     exact = channel_sigma_xx(logarithm.t, gtau, material)
     assert np.abs(wall_stress(logarithm) - exact).max() < 2e-4 * np.abs(exact).max()
+
+
+@pytest.mark.parametrize("line_search", ["l2", "cp"])
+def test_a_line_search_converges_to_the_state_of_full_newton_steps(line_search):
+    """PETSc's l2 and cp line searches evaluate F at trial points X + lam Y; the solver
+    keeps SNES's iterate X apart from the point the forms read (fem.newton: when they
+    were one vector, each trial overwrote X, and both line searches diverged here).
+    The log-conformation channel at g tau = 2, dt = tau/10, nonlinear in Psi: the wall
+    stress of full Newton steps to 1e-9 relative (measured 8e-12 and 7e-11: the Newton
+    tolerance 1e-10 per step)."""
+    channel = channel_mesh(half_width=1.0, length=2.0, mesh_size=1.0)
+    full_steps = solve_channel(channel, 2.0, end_time=1.0, dt=0.1,
+                               stress_formulation="log_conformation")
+    searched = solve_channel(channel, 2.0, end_time=1.0, dt=0.1,
+                             stress_formulation="log_conformation",
+                             petsc_options={"snes_linesearch_type": line_search})
+    scale = np.abs(wall_stress(full_steps)).max()
+    assert np.abs(wall_stress(searched) - wall_stress(full_steps)).max() < 1e-9 * scale

@@ -216,10 +216,11 @@ _WANDERING = [2e-6, 5e-6, 3e-6, 6e-6, 2.5e-6, 4e-6] * 4  # 24 iterates at one le
     ([5.0e1, 3.3e1, 6.7e3, 8.0e3, 4.8e8], False),       # diverging
     ([10 * 0.5**k for k in range(26)], False),          # linear, never near a solution early
     ([10, 1e-5] + [1e-5 * 0.2**k for k in range(1, 25)], False),  # near, and still gaining
+    ([10, 1e-5] + _WANDERING[:12] + [1e-3 * 10**k for k in range(6)], False),  # near, then DTOL
 ])
 def test_a_newton_stalled_near_a_solution_is_told_apart(norms, stalled):
     """The failure line's "nearly singular Jacobian": |F| down by 1e5 within the first half,
-    less than a factor 10 gained in the second (viscogrow.fem.newton.stalled)."""
+    within a factor 10 of that, either way, in the second (viscogrow.fem.newton.stalled)."""
     from viscogrow.fem.newton import stalled as newton_stalled
 
     assert newton_stalled(norms) is stalled

@@ -95,23 +95,27 @@ SOLVER_OPTIONS = {"mumps": MUMPS, "fieldsplit": FIELDSPLIT, "commutator": COMMUT
 
 
 STALL_REDUCTION = 1e-5  # |F| fell to this fraction of its start (near a solution) ...
-STALL_PROGRESS = 0.1    # ... and the later half of the iterations gained less than 1/this
+STALL_PROGRESS = 0.1    # ... and the later half stayed within a factor 1/this of it
 
 
 def stalled(norms) -> bool:
     """Whether a failed Newton history of |F| (``norms``, one per iterate) stalled near a
     solution: |F| fell to STALL_REDUCTION of its start within the first half of the
-    iterations, and the second half lowered it by less than a factor 1/STALL_PROGRESS.
-    With a regular Jacobian Newton converges quadratically from there; with exact (LU)
-    solves a stall means a nearly singular Jacobian: a fold of the branch or a
-    singularity of the discretisation (README "Grains": the grain cells' ends, |F| 2.4e1,
-    8.8e-6, then 24 iterations at 1e-6); with Krylov solves it may be their tolerance."""
+    iterations, and the second half neither lowered it nor raised it by more than a
+    factor 1/STALL_PROGRESS (a history that runs away from there, DIVERGED_DTOL, left
+    the solution rather than stalled at it). With a regular Jacobian Newton converges
+    quadratically from there; with exact (LU) solves a stall means a nearly singular
+    Jacobian: a fold of the branch or a singularity of the discretisation (README
+    "Grains": the grain cells' ends, |F| 2.4e1, 8.8e-6, then 24 iterations at 1e-6); with
+    Krylov solves it may be their tolerance."""
     norms = np.asarray(norms, dtype=float)
     if len(norms) < 4 or not np.isfinite(norms).all():
         return False
     half = len(norms) // 2
     early = norms[:half + 1].min()
-    return bool(early <= STALL_REDUCTION * norms[0] and norms[half:].min() > STALL_PROGRESS * early)
+    late = norms[half:]
+    return bool(early <= STALL_REDUCTION * norms[0] and late.min() > STALL_PROGRESS * early
+                and late.max() < early / STALL_PROGRESS)
 
 
 def _owned_global_dofs(W, sub: int) -> np.ndarray:
@@ -235,7 +239,11 @@ class NewtonSolver:
         self.A = fem_petsc.create_matrix(jacobian)
         self.preconditioner = preconditioner
         self.P = fem_petsc.create_matrix(preconditioner) if preconditioner else self.A
-        self.x = compat.petsc_vector(w)
+        # SNES iterates in x; the forms read w, which every evaluation sets from its point.
+        # x must not be w's own vector: a line search other than "basic" evaluates F at
+        # trial points X + lam Y and would overwrite X with each of them
+        self.w_vector = compat.petsc_vector(w)
+        self.x = self.w_vector.duplicate()
         W = w.function_space
         self.null_space = _pressure_null_space(self.A, W) if pressure_null_space else None
 
@@ -289,19 +297,22 @@ class NewtonSolver:
                                                   self.prefix + "fieldsplit_velocity_"))
         self.velocity_pc_ready = True
 
+    def _set_w(self, x) -> None:
+        """w = x, ghosts included: the point at which the forms are evaluated."""
+        x.copy(self.w_vector)
+        self.w_vector.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+
     def _assemble_residual(self, snes, x, b) -> None:
-        x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
-        if x.handle != self.x.handle:
-            x.copy(self.x)
-            self.x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        self._set_w(x)
         with b.localForm() as local:
             local.set(0.0)
         fem_petsc.assemble_vector(b, self.residual)
-        compat.apply_lifting(b, [self.jacobian], [self.bcs], [x], -1.0)
+        compat.apply_lifting(b, [self.jacobian], [self.bcs], [self.w_vector], -1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        compat.set_bc(b, self.bcs, x, -1.0)
+        compat.set_bc(b, self.bcs, self.w_vector, -1.0)
 
     def _assemble_jacobian(self, snes, x, A, P) -> None:
+        self._set_w(x)  # a line search may have evaluated F last at another point
         A.zeroEntries()
         fem_petsc.assemble_matrix(A, self.jacobian, self.bcs)
         A.assemble()
@@ -314,10 +325,13 @@ class NewtonSolver:
 
     def solve(self) -> tuple[int, int]:
         """Solve in place for ``w``; returns (Newton iterations, KSP iterations)."""
+        self.w_vector.copy(self.x)  # Newton starts from w
         if not self.velocity_pc_ready:
             self._set_velocity_pc()
-        self.snes.solve(None, self.x)
-        self.x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        try:
+            self.snes.solve(None, self.x)
+        finally:  # w = the last iterate, converged or not
+            self._set_w(self.x)
         return self.snes.getIterationNumber(), self.snes.getLinearSolveIterations()
 
     def failure(self, error: Exception) -> str:
