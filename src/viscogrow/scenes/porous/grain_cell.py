@@ -108,12 +108,14 @@ from .steady import weighted_permeability
 
 class GrainCellDivergence(RuntimeError):
     """The continuation in tau ended before the requested tau. ``branch`` holds
-    ``relaxation_time`` and ``k_cell`` of the converged steps; the message says where
-    and the last Newton failure."""
+    ``relaxation_time`` and ``k_cell`` of the converged steps, ``grain_weissenberg`` the
+    largest grain Weissenberg number tau U/r at its end; the message says where and the
+    last Newton failure."""
 
-    def __init__(self, message: str, branch: dict[str, np.ndarray]):
+    def __init__(self, message: str, branch: dict[str, np.ndarray], grain_weissenberg: float):
         super().__init__(message)
         self.branch = branch
+        self.grain_weissenberg = grain_weissenberg
 
 
 def inflow_state(params: GrainCellParameters, x):
@@ -221,12 +223,13 @@ def solve_grain_cell(params: GrainCellParameters, comm: MPI.Comm = MPI.COMM_WORL
                for result in continued.solutions]
     if not continued.complete:
         done = taus[-1] if taus else 0.0
+        grain_weissenberg = max(params.grain_weissenberg_numbers(done), default=0.0)
         raise GrainCellDivergence(
             f"the continuation in tau ends at tau = {done:.4g} (g tau = "
             f"{params.growth_rate * done:.4g}, grain Weissenberg number tau U/r up to "
-            f"{max(params.grain_weissenberg_numbers(done), default=0.0):.3g}): Newton failed "
-            f"at tau = {continued.failed_at:.4g} ({continued.failure})",
-            {"relaxation_time": np.array(taus), "k_cell": np.array(k_cells)})
+            f"{grain_weissenberg:.3g}): Newton failed at tau = {continued.failed_at:.4g} "
+            f"({continued.failure})",
+            {"relaxation_time": np.array(taus), "k_cell": np.array(k_cells)}, grain_weissenberg)
     result = continued.solutions[-1]
     permeabilities = cell_permeability(params, mesh, result, bands)
     iterations = sum(int(r.diagnostics["newton_iterations"].sum()) for r in continued.solutions)
@@ -258,10 +261,8 @@ def run_grain_cell(config, context: RunContext) -> RunResult:
         result = solve_grain_cell(parameters, context.comm or MPI.COMM_WORLD)
     except GrainCellDivergence as error:  # stiff stress layers at the grains
         taus = error.branch["relaxation_time"]
-        done = float(taus[-1]) if len(taus) else 0.0
-        summary["end_of_branch"] = g * done
-        summary["end_of_branch_grain_weissenberg"] = max(
-            parameters.grain_weissenberg_numbers(done), default=0.0)
+        summary["end_of_branch"] = g * float(taus[-1]) if len(taus) else 0.0
+        summary["end_of_branch_grain_weissenberg"] = error.grain_weissenberg
         raise SceneFailure(f"g tau = {summary['weissenberg']:g}: {error}",
                            RunResult(summary=summary, groups=branch_group(error.branch))) from None
     x, y, r = np.array(result["grains"]).reshape(-1, 3).T
