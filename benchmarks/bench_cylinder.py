@@ -75,7 +75,7 @@ def stabilisation_table(meshes, end: float, methods) -> None:
                                                        **options))
             wall = time.perf_counter() - start
             drag = dict(zip(np.round(branch.weissenberg, 6), branch.drag_coefficient))
-            newton = int(branch.newton_iterations.sum())
+            newton = sum(branch.newton_iterations)
             cells = [f"{drag[wi]:.3f}" if wi in drag else "-" for wi in (0.6, 0.9)]
             print(f"| {name} | {label(mesh)} | {branch.dofs} | "
                   f"{branch.weissenberg[-1]:.4g} | {cells[0]} | {cells[1]} | {wall:.0f} | "
@@ -124,7 +124,7 @@ def main() -> None:
         start = time.perf_counter()
         branch = solve_cylinder(CylinderParameters(**mesh_options(mesh), weissenberg=end,
                                                    **METHODS[args.method][1]))
-        costs.append((branch.dofs, time.perf_counter() - start, int(branch.newton_iterations.sum()),
+        costs.append((branch.dofs, time.perf_counter() - start, sum(branch.newton_iterations),
                       branch.failure))
         branches.append(dict(zip(np.round(branch.weissenberg, 6), branch.drag_coefficient)))
     print(f"K = F / ((eta_s + eta_p) U), {METHODS[args.method][0]}")

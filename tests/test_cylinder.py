@@ -65,6 +65,42 @@ def test_branch_that_ends_early_fails_and_keeps_it(tmp_path):
         assert abs(run["summary/drag_coefficient"][0] / CONFINED_CYLINDER_DRAG[0.0] - 1) < 6e-3
 
 
+def test_a_killed_run_keeps_the_branch_so_far(tmp_path):
+    """SIGKILL while the continuation runs (towards Wi = 2, steps of 0.1), once results.h5
+    holds two converged Wi: the file says incomplete and keeps the branch up to the last
+    Wi written, K per Wi and a wall and wake row per Wi. K(0) and K(0.1) against the
+    published 132.358 and 130.363 with the bound of the first test (this mesh: measured
+    -0.40 % and -0.39 %, uninterrupted). The run compiles forms as it goes, and a compile
+    killed half-way leaves FFCx's cache entry unfinished (later compiles of that form
+    wait for it and time out), so the killed run works on a copy of the cache."""
+    import os
+    import shutil
+    import sys
+    from pathlib import Path
+
+    from test_results import ENV, kill_mid_sweep
+
+    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "fenics"
+    if cache.is_dir():
+        shutil.copytree(cache, tmp_path / "cache" / "fenics")
+    out = tmp_path / "killed"
+    command = [sys.executable, "-m", "viscogrow", "run", "cylinder-benchmark", "--out", str(out),
+               *CHEAP_MESH, "--set", "material.tau=2.0"]
+    kill_mid_sweep(command, out, 2, timeout=300,
+                   count=lambda h5: len(h5.get("summary/weissenberg", [])),
+                   env={**ENV, "XDG_CACHE_HOME": str(tmp_path / "cache")})
+    with h5py.File(out / "results.h5", "r") as h5:
+        assert h5.attrs["status"] == "incomplete"
+        weissenberg = h5["summary/weissenberg"][()]
+        assert 2 <= len(weissenberg) < 21
+        np.testing.assert_allclose(weissenberg, 0.1 * np.arange(len(weissenberg)), atol=1e-12)
+        drag = h5["summary/drag_coefficient"][()]
+        assert len(drag) == len(weissenberg)
+        for k in (0, 1):
+            assert abs(drag[k] / CONFINED_CYLINDER_DRAG[round(weissenberg[k], 6)] - 1) < 6e-3, drag
+        assert h5["wall/S_xx"].shape[0] == h5["wake/S_xx"].shape[0] == len(weissenberg)
+
+
 @pytest.mark.mpi
 def test_two_ranks_give_the_serial_drag(tmp_path):
     """mpirun -n 2 on the cheap mesh to Wi = 0.2: the same K per Wi to solver tolerance

@@ -73,17 +73,19 @@ def test_sweep_layout_and_overrides(cli, tmp_path):
 ENV = {**os.environ, **MPI_ENV, "PYTHONPATH": str(REPO / "src")}
 
 
-def kill_mid_sweep(command: list[str], out, finished_runs: int) -> None:
-    """Start the sweep, SIGKILL it once results.h5 holds ``finished_runs`` runs."""
-    process = subprocess.Popen(command, env=ENV, stdout=subprocess.DEVNULL,
+def kill_mid_sweep(command: list[str], out, finished_runs: int, timeout: float = 120,
+                   count=lambda h5: len(h5.get("runs", {})), env=ENV) -> None:
+    """Start the sweep, SIGKILL it once results.h5 holds ``finished_runs`` runs (or
+    ``count(h5)`` reaches it: e.g. the converged points of one run's branch)."""
+    process = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
                                stderr=subprocess.DEVNULL)
-    deadline, finished = time.time() + 120, 0
+    deadline, finished = time.time() + timeout, 0
     try:
         while time.time() < deadline and finished < finished_runs:
             time.sleep(0.2)
             if (out / "results.h5").exists():
                 with h5py.File(out / "results.h5", "r") as h5:
-                    finished = len(h5.get("runs", {}))
+                    finished = count(h5)
         assert process.poll() is None, "the sweep ended before it could be killed"
     finally:
         process.send_signal(signal.SIGKILL)

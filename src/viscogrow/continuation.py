@@ -16,7 +16,9 @@ value reached and p is tried first (and kept on the branch, marked
 been done ``max_halvings`` times in a row, or when the gap to the last value
 reached is at most ``min_step`` (which locates the end of a branch to
 ``min_step``). The branch so far, the value not reached and the reason are
-returned, never raised: where a branch ends is a result.
+returned, never raised: where a branch ends is a result. ``on_point(branch)`` is
+called after each value reached, for a caller that keeps the branch as it grows
+(a long run's results then survive a crash).
 """
 from __future__ import annotations
 
@@ -61,7 +63,8 @@ class Branch:
 
 def continue_branch(solve: Callable[[float, Optional[BranchPoint]], Any],
                     targets: Sequence[float], *, fallback: bool = False,
-                    max_halvings: Optional[int] = None, min_step: float = 0.0) -> Branch:
+                    max_halvings: Optional[int] = None, min_step: float = 0.0,
+                    on_point: Optional[Callable[[Branch], None]] = None) -> Branch:
     """The branch through ``targets`` (module docstring)."""
     targets = [float(value) for value in targets]
     if not targets or any(b <= a for a, b in zip(targets, targets[1:])):
@@ -83,6 +86,8 @@ def continue_branch(solve: Callable[[float, Optional[BranchPoint]], Any],
         pending.pop(0)
         branch.points.append(BranchPoint(parameter, solution, inserted))
         halvings = 0
+        if on_point is not None:
+            on_point(branch)
     return branch
 
 

@@ -6,7 +6,8 @@ module owns the folder and the order of events:
 1. resolve the output folder; refuse an existing ``results.h5`` unless
    ``overwrite`` (nothing is touched before this check passes);
 2. write ``config.yaml`` (the resolved study) and an ``incomplete`` snapshot;
-3. run each point of the sweep, snapshotting ``results.h5`` after each one;
+3. run each point of the sweep, snapshotting ``results.h5`` after each one (and
+   whenever a long run records its results so far, ``RunContext.record``);
 4. draw the figures and mark the file ``complete`` (or ``failed``).
 
 Under MPI the ranks form groups of ``ranks_per_run`` (a communicator split)
@@ -115,11 +116,15 @@ def _label(swept: dict) -> str:
 
 
 def _run_one(study: Study, index: int, comm, progress: Progress, folder: Path,
-             resume: bool = False) -> tuple[RunResult, str | None]:
+             resume: bool = False, record=None) -> tuple[RunResult, str | None]:
+    """Run ``index`` of the study; ``record(index, partial)`` keeps what the run reports
+    as it goes (:class:`RunContext`)."""
     run = study.runs[index]
     progress.start_run(index, _label(run.swept))
     context = RunContext(progress, comm, folder, f"run{index}" if study.swept_keys else "run",
                          resume)
+    if record is not None:
+        context.record = lambda partial: record(index, partial)
     try:
         result = study.scene.run(run.config, study.model, context)
     except SceneFailure as err:
@@ -150,7 +155,7 @@ def _pooled_runs(study: Study, pending: list[int], jobs: int, folder: Path, resu
 
 
 def _spread_runs(study: Study, pending: list[int], world, progress: Progress, folder: Path,
-                 ranks_per_run: int, resume: bool):
+                 ranks_per_run: int, resume: bool, record):
     """(index, result, failure) from groups of ``ranks_per_run`` ranks (a communicator
     split), one run per group at a time, round-robin; each round's results are
     gathered on rank 0 from the group leaders (other ranks yield nothing)."""
@@ -160,7 +165,7 @@ def _spread_runs(study: Study, pending: list[int], world, progress: Progress, fo
     try:
         for first in range(0, len(pending), groups):
             chunk = pending[first:first + groups]
-            mine = (_run_one(study, chunk[group], comm, progress, folder, resume)
+            mine = (_run_one(study, chunk[group], comm, progress, folder, resume, record)
                     if group < len(chunk) else None)
             gathered = world.gather(mine if comm.rank == 0 else None, root=0)
             if world.rank == 0:
@@ -222,16 +227,26 @@ def run_study(study: Study, out: str | None = None, overwrite: bool = False,
     pending = [index for index in range(len(study.runs)) if index not in finished]
     progress = Progress(len(study.runs), rank=rank)
     failures: list[str] = []
+
+    def record(index: int, partial: RunResult) -> None:
+        """A run's results so far, into results.h5 marked incomplete (rank 0 writes: in a
+        split over groups of ranks, only its own group's run is kept as it goes)."""
+        if rank == 0:
+            partial.status = STATUS_INCOMPLETE
+            results.add(index, study.runs[index].swept, partial)
+            results.write(STATUS_INCOMPLETE, sweep=sweep)
+
     started = time.time()
     try:
         pooled = (study.scene.parallel(study.model) == "runs" and size == 1 and jobs > 1
                   and len(pending) > 1)
         if size > 1:
-            outcomes = _spread_runs(study, pending, world, progress, folder, ranks_per_run, resume)
+            outcomes = _spread_runs(study, pending, world, progress, folder, ranks_per_run, resume,
+                                    record)
         elif pooled:
             outcomes = _pooled_runs(study, pending, jobs, folder, resume)
         else:
-            outcomes = ((index, *_run_one(study, index, world, progress, folder, resume))
+            outcomes = ((index, *_run_one(study, index, world, progress, folder, resume, record))
                         for index in pending)
         for index, result, failure in outcomes:
             run = study.runs[index]

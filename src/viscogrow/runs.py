@@ -33,6 +33,9 @@ class RunContext:
     folder: Path  # the study's output folder, for field files (XDMF)
     name: str = "run"  # file stem for this run's own files: "run" or "run<k>" in a sweep
     resume: bool = False  # continue from this run's checkpoint, if it left one
+    # the run's results so far, for a long run to keep as it goes: the runner writes them
+    # into results.h5 marked incomplete (where rank 0 takes part in the run; else dropped)
+    record: Callable[[RunResult], None] = lambda partial: None
 
 
 class RunInputError(ValueError):

@@ -41,13 +41,15 @@ def steady_problem(mesh, facet_tags, names, conditions: dict, *, viscosity: floa
 
 def continue_in_relaxation_time(problem_at: Callable[[float, tuple | None], FEMProblem],
                                 relaxation_times: list[float], stress_formulation: str,
-                                max_halvings: int, min_step: float = 0.0) -> Branch:
+                                max_halvings: int, min_step: float = 0.0,
+                                on_point: Callable[[Branch], None] | None = None) -> Branch:
     """The steady branch through the increasing ``relaxation_times`` (module docstring).
 
     ``problem_at(tau, start)`` is the steady problem at tau, Newton started from
     ``start`` = (velocity, stress) of the previous converged state (None: from rest).
     A failed step is halved at most ``max_halvings`` times in a row, and not below
-    ``min_step`` in tau (:func:`viscogrow.continuation.continue_branch`).
+    ``min_step`` in tau, and ``on_point(branch)`` is called after each converged tau
+    (:func:`viscogrow.continuation.continue_branch`).
     The branch's solutions are the :class:`FEMResult` of each converged tau; where it
     ends, ``failure`` says why (:class:`viscogrow.continuation.Branch`)."""
 
@@ -63,4 +65,4 @@ def continue_in_relaxation_time(problem_at: Callable[[float, tuple | None], FEMP
             raise StepFailed(str(error)) from None
 
     return continue_branch(solve, relaxation_times, max_halvings=max_halvings,
-                           min_step=min_step)
+                           min_step=min_step, on_point=on_point)

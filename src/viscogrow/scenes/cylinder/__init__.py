@@ -9,8 +9,9 @@ Wi = 0, step, ..., tau U / R and records, per converged Wi, ``/summary/weissenbe
 ``/summary/drag_coefficient`` and ``/summary/newton_iterations``, and
 ``/summary/largest_weissenberg``; the polymer stress along the cylinder wall
 (``/runs/.../wall``: x, y, angle from the rear stagnation point, S_xx, S_xy, S_yy per
-Wi) and the wake centreline (``wake``). A branch that ends early keeps what
-converged, says where and why, and the run exits 1.
+Wi) and the wake centreline (``wake``), written into results.h5 as each Wi converges
+(marked incomplete until the run ends: a killed run keeps the branch so far). A branch
+that ends early keeps what converged, says where and why, and the run exits 1.
 """
 from __future__ import annotations
 
@@ -48,25 +49,17 @@ def parameters(config):
 
 
 def run(config, model: str, context: RunContext) -> RunResult:
-    """The branch K(Wi); a branch that ends before the material's Wi is a SceneFailure
+    """The branch K(Wi), recorded as each Wi converges (a killed run keeps the branch so
+    far in results.h5); a branch that ends before the material's Wi is a SceneFailure
     carrying the converged part."""
-    import numpy as np
-
     from .benchmark import solve_cylinder
 
     params = parameters(config)
-    branch = solve_cylinder(params, context.comm, context.progress)
-    summary = {"weissenberg": branch.weissenberg, "drag_coefficient": branch.drag_coefficient,
-               "newton_iterations": branch.newton_iterations,
-               "largest_weissenberg": float(branch.weissenberg[-1]) if len(branch.weissenberg)
-               else np.nan, "dofs": branch.dofs}
-    x, y = branch.wall_points.T
-    groups = {"wall": {"x": x, "y": y, "angle": np.arctan2(y, x),
-                       **_components(branch.wall_stress)},
-              "wake": {"x": branch.wake_x, **_components(branch.wake_stress)}}
-    result = RunResult(summary=summary, groups=groups,
-                       attrs={"beta": params.solvent_viscosity
-                              / (params.solvent_viscosity + params.polymer_viscosity)})
+    attrs = {"beta": params.solvent_viscosity
+             / (params.solvent_viscosity + params.polymer_viscosity)}
+    branch = solve_cylinder(params, context.comm, context.progress,
+                            on_point=lambda branch: context.record(_result(branch, attrs)))
+    result = _result(branch, attrs)
     if config.cylinder.fem.xdmf and branch.last is not None:
         from ...fem.fields import FieldWriter
 
@@ -78,6 +71,24 @@ def run(config, model: str, context: RunContext) -> RunResult:
     if branch.failure:
         raise SceneFailure(branch.failure, result)
     return result
+
+
+def _result(branch, attrs: dict) -> RunResult:
+    """The RunResult of a :class:`.benchmark.CylinderBranch` (module docstring)."""
+    import numpy as np
+
+    count = len(branch.weissenberg)
+    summary = {"weissenberg": np.array(branch.weissenberg),
+               "drag_coefficient": np.array(branch.drag_coefficient),
+               "newton_iterations": np.array(branch.newton_iterations, dtype=int),
+               "largest_weissenberg": branch.weissenberg[-1] if count else np.nan,
+               "dofs": branch.dofs}
+    x, y = branch.wall_points.T
+    wall = np.reshape(branch.wall_stress, (count, len(x), 3))
+    wake = np.reshape(branch.wake_stress, (count, len(branch.wake_x), 3))
+    groups = {"wall": {"x": x, "y": y, "angle": np.arctan2(y, x), **_components(wall)},
+              "wake": {"x": branch.wake_x, **_components(wake)}}
+    return RunResult(summary=summary, groups=groups, attrs=dict(attrs))
 
 
 def _components(stress):

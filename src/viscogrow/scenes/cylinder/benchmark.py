@@ -30,7 +30,7 @@ Kupferman 2005, Alves, Pinho & Oliveira 2001).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import ufl
@@ -134,26 +134,28 @@ def wall_points(mesh, facet_tags, tag: int) -> np.ndarray:
 
 @dataclass
 class CylinderBranch:
-    """The converged Weissenberg numbers with their K, Newton iterations and polymer
-    stresses (S_xx, S_xy, S_yy) at the wall points and along the wake centreline
-    y = 0, R <= x <= downstream (quadratically spaced); ``failure`` says where and why it ended (None: at
-    the end)."""
+    """The branch so far, one entry per converged Wi: K, the Newton iterations, and the
+    polymer stresses (S_xx, S_xy, S_yy) at the wall points and along the wake
+    centreline y = 0, R <= x <= downstream (quadratically spaced); ``failure`` says
+    where and why it ended (None: at the end)."""
 
-    weissenberg: np.ndarray
-    drag_coefficient: np.ndarray
-    newton_iterations: np.ndarray
     wall_points: np.ndarray
-    wall_stress: np.ndarray           # (Wi, point, component)
     wake_x: np.ndarray
-    wake_stress: np.ndarray
-    dofs: int
-    failure: str | None
+    weissenberg: list[float] = field(default_factory=list)
+    drag_coefficient: list[float] = field(default_factory=list)
+    newton_iterations: list[int] = field(default_factory=list)
+    wall_stress: list[np.ndarray] = field(default_factory=list)  # per Wi: (point, component)
+    wake_stress: list[np.ndarray] = field(default_factory=list)
+    dofs: int = 0
+    failure: str | None = None
     last: object = None               # the FEMResult at the largest Wi
 
 
 def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
-                   progress=lambda fraction: None) -> CylinderBranch:
-    """The benchmark continued in Wi (module docstring)."""
+                   progress=lambda fraction: None,
+                   on_point=lambda branch: None) -> CylinderBranch:
+    """The benchmark continued in Wi (module docstring); each converged Wi is measured
+    as it is reached and ``on_point(branch)`` called with the branch so far."""
     mesh, facet_tags, names = confined_cylinder_mesh(
         params.radius, params.half_width, params.upstream, params.downstream,
         params.mesh_size, params.cylinder_mesh_size, params.wake_mesh_size,
@@ -163,35 +165,33 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
     wake_x = params.radius + (params.downstream - params.radius) * np.linspace(
         0.0, 1.0, params.wake_points)**2
     wake = np.column_stack([wake_x, np.zeros_like(wake_x)])
+    measured = CylinderBranch(wall, wake_x)
 
     def problem_at(tau, start):
         progress(params.weissenberg_of(tau) / max(params.weissenberg, 1e-300))
         return cylinder_problem(params, mesh, facet_tags, names, tau, start)
+
+    def measure(branch) -> None:
+        point = branch.points[-1]
+        result = point.solution
+        measured.weissenberg.append(params.weissenberg_of(point.parameter))
+        measured.drag_coefficient.append(drag_coefficient(params, mesh, facet_tags, names, result))
+        measured.newton_iterations.append(int(result.diagnostics["newton_iterations"].sum()))
+        measured.wall_stress.append(sample(mesh, result.stresses[0], wall).reshape(len(wall), 3))
+        measured.wake_stress.append(sample(mesh, result.stresses[0], wake).reshape(len(wake), 3))
+        measured.dofs, measured.last = result.dofs, result
+        on_point(measured)
 
     # halvings in a row would crawl towards the end in ever smaller steps: the end is
     # located to a step of weissenberg_step / 2^retries instead
     branch = continue_in_relaxation_time(
         problem_at, [params.relaxation_time(wi) for wi in params.weissenbergs],
         params.stress_formulation, params.continuation_retries,
-        min_step=params.relaxation_time(params.weissenberg_step) / 2**params.continuation_retries)
-    results = branch.solutions
-    failure = None
+        min_step=params.relaxation_time(params.weissenberg_step) / 2**params.continuation_retries,
+        on_point=measure)
     if not branch.complete:
-        failure = (f"the continuation in Wi ends at Wi = "
-                   f"{params.weissenberg_of(branch.parameters[-1]) if results else 0:.4g}: "
-                   f"Newton failed at Wi = {params.weissenberg_of(branch.failed_at):.4g} "
-                   f"({branch.failure})")
-    return CylinderBranch(
-        weissenberg=np.array([params.weissenberg_of(tau) for tau in branch.parameters]),
-        drag_coefficient=np.array([drag_coefficient(params, mesh, facet_tags, names, result)
-                                   for result in results]),
-        newton_iterations=np.array([int(r.diagnostics["newton_iterations"].sum())
-                                    for r in results]),
-        wall_points=wall,
-        wall_stress=np.array([sample(mesh, r.stresses[0], wall)
-                              for r in results]).reshape(len(results), len(wall), 3),
-        wake_x=wake_x,
-        wake_stress=np.array([sample(mesh, r.stresses[0], wake)
-                              for r in results]).reshape(len(results), len(wake), 3),
-        dofs=results[0].dofs if results else 0, failure=failure,
-        last=results[-1] if results else None)
+        measured.failure = (
+            f"the continuation in Wi ends at Wi = "
+            f"{measured.weissenberg[-1] if measured.weissenberg else 0:.4g}: Newton failed at "
+            f"Wi = {params.weissenberg_of(branch.failed_at):.4g} ({branch.failure})")
+    return measured
