@@ -65,16 +65,20 @@ def test_branch_that_ends_early_fails_and_keeps_it(tmp_path):
         assert abs(run["summary/drag_coefficient"][0] / CONFINED_CYLINDER_DRAG[0.0] - 1) < 6e-3
 
 
-def test_a_killed_run_keeps_the_branch_so_far(tmp_path):
-    """SIGKILL while the continuation runs (towards Wi = 2, steps of 0.1), once results.h5
-    holds two converged Wi: the file says incomplete and keeps the branch up to the last
-    Wi written, K per Wi and a wall and wake row per Wi. K(0) and K(0.1) against the
-    published 132.358 and 130.363 with the bound of the first test (this mesh: measured
-    -0.40 % and -0.39 %, uninterrupted). The run compiles forms as it goes, and a compile
-    killed half-way leaves FFCx's cache entry unfinished (later compiles of that form
-    wait for it and time out), so the killed run works on a copy of the cache."""
+def test_a_killed_run_keeps_the_branch_so_far_and_resumes(tmp_path):
+    """SIGKILL while the continuation to Wi = 0.3 runs, once results.h5 holds two
+    converged Wi: the file says incomplete and keeps the branch so far, K per Wi and a
+    wall and wake row per Wi; K(0) and K(0.1) against the published 132.358 and 130.363
+    with the bound of the first test (this mesh: measured -0.40 % and -0.39 %).
+    ``--resume`` continues from the checkpoint of the last converged Wi (not from 0) and
+    ends at the uninterrupted run's K and wake stress: the same Newton iterations from
+    the same state, so to round-off (bound 1e-10), and removes its checkpoint.
+    The run compiles forms as it goes, and a compile killed half-way leaves FFCx's cache
+    entry unfinished (later compiles of that form wait for it and time out), so the
+    killed run works on a copy of the cache."""
     import os
     import shutil
+    import subprocess
     import sys
     from pathlib import Path
 
@@ -83,22 +87,36 @@ def test_a_killed_run_keeps_the_branch_so_far(tmp_path):
     cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "fenics"
     if cache.is_dir():
         shutil.copytree(cache, tmp_path / "cache" / "fenics")
+    env = {**ENV, "XDG_CACHE_HOME": str(tmp_path / "cache")}
     out = tmp_path / "killed"
     command = [sys.executable, "-m", "viscogrow", "run", "cylinder-benchmark", "--out", str(out),
-               *CHEAP_MESH, "--set", "material.tau=2.0"]
-    kill_mid_sweep(command, out, 2, timeout=300,
-                   count=lambda h5: len(h5.get("summary/weissenberg", [])),
-                   env={**ENV, "XDG_CACHE_HOME": str(tmp_path / "cache")})
+               *CHEAP_MESH, "--set", "material.tau=0.3"]
+    kill_mid_sweep(command, out, 2, timeout=300, env=env,
+                   count=lambda h5: len(h5.get("summary/weissenberg", [])))
     with h5py.File(out / "results.h5", "r") as h5:
         assert h5.attrs["status"] == "incomplete"
         weissenberg = h5["summary/weissenberg"][()]
-        assert 2 <= len(weissenberg) < 21
+        assert 2 <= len(weissenberg) < 4
         np.testing.assert_allclose(weissenberg, 0.1 * np.arange(len(weissenberg)), atol=1e-12)
         drag = h5["summary/drag_coefficient"][()]
         assert len(drag) == len(weissenberg)
         for k in (0, 1):
             assert abs(drag[k] / CONFINED_CYLINDER_DRAG[round(weissenberg[k], 6)] - 1) < 6e-3, drag
         assert h5["wall/S_xx"].shape[0] == h5["wake/S_xx"].shape[0] == len(weissenberg)
+    resumed = subprocess.run(command + ["--resume"], env=env, capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    reference = run_cli("run", "cylinder-benchmark", "--out", str(tmp_path / "reference"),
+                        *CHEAP_MESH, "--set", "material.tau=0.3")
+    assert reference.returncode == 0, reference.stderr
+    with h5py.File(out / "results.h5", "r") as a, \
+            h5py.File(tmp_path / "reference" / "results.h5", "r") as b:
+        assert a.attrs["status"] == "complete"
+        assert a["summary/resumed_from_weissenberg"][()] >= 0.1 - 1e-12
+        np.testing.assert_allclose(a["summary/weissenberg"][()], b["summary/weissenberg"][()])
+        np.testing.assert_allclose(a["summary/drag_coefficient"][()],
+                                   b["summary/drag_coefficient"][()], rtol=1e-10)
+        np.testing.assert_allclose(a["wake/S_xx"][()], b["wake/S_xx"][()], rtol=1e-10, atol=1e-12)
+    assert not list(out.glob("run_checkpoint*"))
 
 
 @pytest.mark.mpi

@@ -18,7 +18,9 @@ reached is at most ``min_step`` (which locates the end of a branch to
 ``min_step``). The branch so far, the value not reached and the reason are
 returned, never raised: where a branch ends is a result. ``on_point(branch)`` is
 called after each value reached, for a caller that keeps the branch as it grows
-(a long run's results then survive a crash).
+(a long run's results then survive a crash); ``start``, a point reached before
+(e.g. restored from such a run's checkpoint), begins the branch, which then walks
+the targets beyond it.
 """
 from __future__ import annotations
 
@@ -64,12 +66,18 @@ class Branch:
 def continue_branch(solve: Callable[[float, Optional[BranchPoint]], Any],
                     targets: Sequence[float], *, fallback: bool = False,
                     max_halvings: Optional[int] = None, min_step: float = 0.0,
-                    on_point: Optional[Callable[[Branch], None]] = None) -> Branch:
+                    on_point: Optional[Callable[[Branch], None]] = None,
+                    start: Optional[BranchPoint] = None) -> Branch:
     """The branch through ``targets`` (module docstring)."""
     targets = [float(value) for value in targets]
     if not targets or any(b <= a for a, b in zip(targets, targets[1:])):
         raise ValueError(f"targets: expected increasing parameter values, got {targets!r}")
-    branch, pending, halvings = Branch(), [(value, False) for value in targets], 0
+    branch, halvings = Branch(), 0
+    if start is not None:  # the targets it reached, to round-off, are behind it
+        branch.points.append(start)
+        targets = [value for value in targets
+                   if value > start.parameter + 1e-12 * max(1.0, abs(start.parameter))]
+    pending = [(value, False) for value in targets]
     while pending:
         parameter, inserted = pending[0]
         previous = branch.points[-1] if branch.points else None

@@ -10,8 +10,10 @@ Wi = 0, step, ..., tau U / R and records, per converged Wi, ``/summary/weissenbe
 ``/summary/largest_weissenberg``; the polymer stress along the cylinder wall
 (``/runs/.../wall``: x, y, angle from the rear stagnation point, S_xx, S_xy, S_yy per
 Wi) and the wake centreline (``wake``), written into results.h5 as each Wi converges
-(marked incomplete until the run ends: a killed run keeps the branch so far). A branch
-that ends early keeps what converged, says where and why, and the run exits 1.
+(marked incomplete until the run ends: a killed run keeps the branch so far), and each
+converged state into a checkpoint (``run_checkpoint.rank<r>-of-<n>.pkl`` beside it), from
+which ``viscogrow run --resume`` continues (``/summary/resumed_from_weissenberg``). A
+branch that ends early keeps what converged, says where and why, and the run exits 1.
 """
 from __future__ import annotations
 
@@ -52,13 +54,17 @@ def run(config, model: str, context: RunContext) -> RunResult:
     """The branch K(Wi), recorded as each Wi converges (a killed run keeps the branch so
     far in results.h5); a branch that ends before the material's Wi is a SceneFailure
     carrying the converged part."""
+    from mpi4py import MPI
+
     from .benchmark import solve_cylinder
 
     params = parameters(config)
     attrs = {"beta": params.solvent_viscosity
              / (params.solvent_viscosity + params.polymer_viscosity)}
-    branch = solve_cylinder(params, context.comm, context.progress,
-                            on_point=lambda branch: context.record(_result(branch, attrs)))
+    branch = solve_cylinder(params, context.comm or MPI.COMM_WORLD, context.progress,
+                            on_point=lambda branch: context.record(_result(branch, attrs)),
+                            checkpoint=str(context.folder / f"{context.name}_checkpoint"),
+                            resume=context.resume)
     result = _result(branch, attrs)
     if config.cylinder.fem.xdmf and branch.last is not None:
         from ...fem.fields import FieldWriter
@@ -83,6 +89,8 @@ def _result(branch, attrs: dict) -> RunResult:
                "newton_iterations": np.array(branch.newton_iterations, dtype=int),
                "largest_weissenberg": branch.weissenberg[-1] if count else np.nan,
                "dofs": branch.dofs}
+    if branch.resumed_from is not None:
+        summary["resumed_from_weissenberg"] = branch.resumed_from
     x, y = branch.wall_points.T
     wall = np.reshape(branch.wall_stress, (count, len(x), 3))
     wake = np.reshape(branch.wake_stress, (count, len(branch.wake_x), 3))

@@ -30,7 +30,7 @@ Kupferman 2005, Alves, Pinho & Oliveira 2001).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import ufl
@@ -39,7 +39,10 @@ from mpi4py import MPI
 
 from viscogrow.fem.boundary import Frictionless, Inflow, NoSlip, Traction
 from viscogrow.fem.measure import boundary_force, cauchy_stress, sample
-from viscogrow.fem.steady import continue_in_relaxation_time, steady_problem
+from viscogrow.fem.checkpoint import (has_checkpoint, read_checkpoint, remove_checkpoint,
+                                      write_checkpoint)
+from viscogrow.fem.steady import (continue_in_relaxation_time, restored_state, state_arrays,
+                                  steady_problem)
 from viscogrow.geometry.cylinder import confined_cylinder_mesh
 from viscogrow.material import growth_time_scale
 
@@ -148,14 +151,20 @@ class CylinderBranch:
     wake_stress: list[np.ndarray] = field(default_factory=list)
     dofs: int = 0
     failure: str | None = None
-    last: object = None               # the FEMResult at the largest Wi
+    resumed_from: float | None = None  # the Wi of the checkpoint a resumed run started at
+    last: object = None               # the fields at the largest Wi
 
 
 def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
-                   progress=lambda fraction: None,
-                   on_point=lambda branch: None) -> CylinderBranch:
+                   progress=lambda fraction: None, on_point=lambda branch: None,
+                   checkpoint: str | None = None, resume: bool = False) -> CylinderBranch:
     """The benchmark continued in Wi (module docstring); each converged Wi is measured
-    as it is reached and ``on_point(branch)`` called with the branch so far."""
+    as it is reached and ``on_point(branch)`` called with the branch so far.
+
+    With ``checkpoint`` (a path stem, :mod:`viscogrow.fem.checkpoint`) each converged
+    state and the branch so far are saved there before ``on_point``; with ``resume``
+    the branch continues from such a checkpoint, if there is one, as the uninterrupted
+    run would (the same mesh and ranks). A finished branch removes it."""
     mesh, facet_tags, names = confined_cylinder_mesh(
         params.radius, params.half_width, params.upstream, params.downstream,
         params.mesh_size, params.cylinder_mesh_size, params.wake_mesh_size,
@@ -165,11 +174,20 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
     wake_x = params.radius + (params.downstream - params.radius) * np.linspace(
         0.0, 1.0, params.wake_points)**2
     wake = np.column_stack([wake_x, np.zeros_like(wake_x)])
-    measured = CylinderBranch(wall, wake_x)
+    measured, start = CylinderBranch(wall, wake_x), None
 
     def problem_at(tau, start):
         progress(params.weissenberg_of(tau) / max(params.weissenberg, 1e-300))
         return cylinder_problem(params, mesh, facet_tags, names, tau, start)
+
+    if checkpoint and resume and has_checkpoint(checkpoint, comm):
+        saved = read_checkpoint(checkpoint, comm)
+        tau = saved["relaxation_time"]
+        state = restored_state(cylinder_problem(params, mesh, facet_tags, names, tau),
+                               saved["fields"])
+        measured = replace(saved["branch"], last=state,
+                           resumed_from=params.weissenberg_of(tau))
+        start = (tau, state)
 
     def measure(branch) -> None:
         point = branch.points[-1]
@@ -180,6 +198,10 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
         measured.wall_stress.append(sample(mesh, result.stresses[0], wall).reshape(len(wall), 3))
         measured.wake_stress.append(sample(mesh, result.stresses[0], wake).reshape(len(wake), 3))
         measured.dofs, measured.last = result.dofs, result
+        if checkpoint:
+            write_checkpoint(checkpoint, comm, {
+                "relaxation_time": point.parameter, "fields": state_arrays(result),
+                "branch": replace(measured, last=None)})
         on_point(measured)
 
     # halvings in a row would crawl towards the end in ever smaller steps: the end is
@@ -188,7 +210,9 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
         problem_at, [params.relaxation_time(wi) for wi in params.weissenbergs],
         params.stress_formulation, params.continuation_retries,
         min_step=params.relaxation_time(params.weissenberg_step) / 2**params.continuation_retries,
-        on_point=measure)
+        on_point=measure, start=start)
+    if checkpoint:  # a branch that ended is a result: resuming would end it again
+        remove_checkpoint(checkpoint, comm)
     if not branch.complete:
         measured.failure = (
             f"the continuation in Wi ends at Wi = "
