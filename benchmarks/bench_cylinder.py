@@ -5,6 +5,7 @@ published values, the end of each branch and its cost. One command:
                                                   [--meshes 3,4]
     .venv/bin/python benchmarks/bench_cylinder.py --stabilisation [--meshes 0,1,2]
                                                   [--methods 0,1] [--weissenberg 2]
+    # either: [--predictor previous] (Newton's start at each Wi; default secant)
 
 Each mesh of :data:`MESHES` (channel / cylinder / wake element sizes, and on the
 finest the size within 3R of the cylinder) is continued from Wi = 0 in steps
@@ -20,6 +21,9 @@ each method (stress or log-conformation unknowns, DG/upwind or CG/SUPG stresses,
 or without DEVSS-G, with grad-div) continued to ``--weissenberg`` or its end: the largest
 Wi reached, K at Wi = 0.6 and 0.9, wall time, Newton iterations and the time per Newton iteration
 (one assembly and one MUMPS solve: the cost of a solve).
+
+``--predictor``: Newton's start at each Wi, the secant through the last two converged
+states (the scene's default) or the last alone (:mod:`viscogrow.fem.steady`).
 """
 from __future__ import annotations
 
@@ -32,6 +36,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
+from viscogrow.continuation import PREDICTORS  # noqa: E402
 from viscogrow.reference import CONFINED_CYLINDER_DRAG  # noqa: E402
 from viscogrow.scenes.cylinder.benchmark import CylinderParameters, solve_cylinder  # noqa: E402
 
@@ -62,8 +67,9 @@ def label(mesh) -> str:
     return " / ".join(f"{size:g}" for size in mesh)
 
 
-def stabilisation_table(meshes, end: float, methods) -> None:
-    print(f"continued to Wi = {end:g} in steps of 0.1 (ends located to 0.0125)")
+def stabilisation_table(meshes, end: float, methods, predictor: str) -> None:
+    print(f"continued to Wi = {end:g} in steps of 0.1 (ends located to 0.0125), "
+          f"{predictor} predictor")
     print("| method | mesh | dofs | largest Wi | K(0.6) | K(0.9) | wall [s] | Newton its | "
           "s per Newton it |")
     print("|---" * 9 + "|")
@@ -72,6 +78,7 @@ def stabilisation_table(meshes, end: float, methods) -> None:
         for mesh in meshes:
             start = time.perf_counter()
             branch = solve_cylinder(CylinderParameters(**mesh_options(mesh), weissenberg=end,
+                                                       continuation_predictor=predictor,
                                                        **options))
             wall = time.perf_counter() - start
             drag = dict(zip(np.round(branch.weissenberg, 6), branch.drag_coefficient))
@@ -108,13 +115,13 @@ def main() -> None:
                         help="indices into MESHES (default: all; --stabilisation: 0,1,2)")
     parser.add_argument("--methods", default=None,
                         help="comma-separated indices into the stabilisation methods")
+    parser.add_argument("--predictor", default="secant", choices=PREDICTORS)
     args = parser.parse_args()
     if args.stabilisation:
         methods = (METHODS if args.methods is None
                    else [METHODS[int(k)] for k in args.methods.split(",")])
         stabilisation_table([MESHES[int(k)] for k in (args.meshes or "0,1,2").split(",")],
-                            args.weissenberg,
-                            methods)
+                            args.weissenberg, methods, args.predictor)
         return
     meshes = (MESHES[:2] if args.quick else MESHES if args.meshes is None
               else [MESHES[int(k)] for k in args.meshes.split(",")])
@@ -123,11 +130,12 @@ def main() -> None:
     for mesh in meshes:
         start = time.perf_counter()
         branch = solve_cylinder(CylinderParameters(**mesh_options(mesh), weissenberg=end,
+                                                   continuation_predictor=args.predictor,
                                                    **METHODS[args.method][1]))
         costs.append((branch.dofs, time.perf_counter() - start, sum(branch.newton_iterations),
                       branch.failure))
         branches.append(dict(zip(np.round(branch.weissenberg, 6), branch.drag_coefficient)))
-    print(f"K = F / ((eta_s + eta_p) U), {METHODS[args.method][0]}")
+    print(f"K = F / ((eta_s + eta_p) U), {METHODS[args.method][0]}, {args.predictor} predictor")
     drag_table(meshes, branches)
     print()
     print("| mesh | dofs | largest Wi | wall [s] | Newton its | end |")

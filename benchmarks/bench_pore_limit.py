@@ -24,8 +24,11 @@ alone, with DEVSS-G and with grad-div (gamma = 3 and 10), on three grain meshes:
 branch ends, and so whether the end moves with the mesh (numerical) or stays (physical).
 
     .venv/bin/python benchmarks/bench_pore_limit.py [--quick | --reach [CELL ...] [METHOD ...]]
+                                                    [--predictor previous]
     # --quick: the coarser meshes only; CELL: "single grain", packing;
-    # METHOD: stress, DEVSS-G, grad-div=3, grad-div=10 (default: all)
+    # METHOD: stress, DEVSS-G, grad-div=3, grad-div=10 (default: all);
+    # --predictor: the grain cells' Newton start at each tau (default secant,
+    # viscogrow.fem.steady)
 """
 from __future__ import annotations
 
@@ -96,7 +99,7 @@ def grain_cell_end(cell: dict, grain_mesh_size: float, formulation: str, **optio
     params = GrainCellParameters(half_width=1.0, growth_rate=1.0, relaxation_time=1.0,
                                  mesh_size=0.25, grain_mesh_size=grain_mesh_size,
                                  continuation_step=0.025, stress_formulation=formulation,
-                                 **cell, **options)
+                                 continuation_predictor=PREDICTOR, **cell, **options)
     begin = time.perf_counter()
     try:
         solve_grain_cell(params)
@@ -141,6 +144,7 @@ def reach_table(cells, methods):
                       + " | ".join(f"{end:.4f}" for end in ends) + f" | {wall:.0f} |", flush=True)
 
 
+PREDICTOR = sys.argv[sys.argv.index("--predictor") + 1] if "--predictor" in sys.argv else "secant"
 REACH_MESHES = (0.05, 0.025, 0.0125)
 REACH_METHODS = {"stress": {}, "DEVSS-G": {"devss": True}, "grad-div=3": {"grad_div": 3.0},
                  "grad-div=10": {"grad_div": 10.0}}

@@ -18,14 +18,19 @@ reached is at most ``min_step`` (which locates the end of a branch to
 ``min_step``). The branch so far, the value not reached and the reason are
 returned, never raised: where a branch ends is a result. ``on_point(branch)`` is
 called after each value reached, for a caller that keeps the branch as it grows
-(a long run's results then survive a crash); ``start``, a point reached before
-(e.g. restored from such a run's checkpoint), begins the branch, which then walks
-the targets beyond it.
+(a long run's results then survive a crash); ``start``, points reached before
+(e.g. restored from such a run's checkpoint; the last reached last), begins the
+branch, which then walks the targets beyond the last of them.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import Any, Callable, Optional, Sequence
+
+
+# Newton's start at the next value: the secant through the last two solutions reached,
+# or the last alone (a caller's choice; viscogrow.fem.steady.predicted_start)
+PREDICTORS = ("secant", "previous")
 
 
 class StepFailed(Exception):
@@ -67,16 +72,15 @@ def continue_branch(solve: Callable[[float, Optional[BranchPoint]], Any],
                     targets: Sequence[float], *, fallback: bool = False,
                     max_halvings: Optional[int] = None, min_step: float = 0.0,
                     on_point: Optional[Callable[[Branch], None]] = None,
-                    start: Optional[BranchPoint] = None) -> Branch:
+                    start: Sequence[BranchPoint] = ()) -> Branch:
     """The branch through ``targets`` (module docstring)."""
     targets = [float(value) for value in targets]
     if not targets or any(b <= a for a, b in zip(targets, targets[1:])):
         raise ValueError(f"targets: expected increasing parameter values, got {targets!r}")
-    branch, halvings = Branch(), 0
-    if start is not None:  # the targets it reached, to round-off, are behind it
-        branch.points.append(start)
-        targets = [value for value in targets
-                   if value > start.parameter + 1e-12 * max(1.0, abs(start.parameter))]
+    branch, halvings = Branch(list(start)), 0
+    if start:  # the targets it reached, to round-off, are behind it
+        reached = start[-1].parameter
+        targets = [value for value in targets if value > reached + 1e-12 * max(1.0, abs(reached))]
     pending = [(value, False) for value in targets]
     while pending:
         parameter, inserted = pending[0]

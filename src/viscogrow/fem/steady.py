@@ -8,11 +8,22 @@ caller's fields.
 Newton from a cold start converges only at small tau, so a steady state at large tau
 is reached by natural continuation in tau at fixed polymer viscosity eta
 (:func:`continue_in_relaxation_time`): from the viscous state tau = 0 (one linear
-solve), each tau started from the converged state at the one before
-(:func:`viscogrow.fem.conformation.continuation_start` for the stress), a failed
-step halved (:func:`viscogrow.continuation.continue_branch`). A long continuation
-can be resumed: :func:`state_arrays` of a converged state go into a checkpoint,
-:func:`restored_state` makes them fields again, and ``start`` continues from there.
+solve), each tau started from the converged states before it (:func:`predicted_start`),
+a failed step halved (:func:`viscogrow.continuation.continue_branch`). The start
+(``predictor``) is the secant through the last two converged states X = (v, S),
+
+    X_start = X_k + r (X_k - X_{k-1}),   r = (tau - tau_k) / (tau_k - tau_{k-1}),
+
+first order in the step, where the last state alone (``previous``) is zeroth order:
+with equal steps Newton starts O(dtau^2) from the branch instead of O(dtau), which
+matters where the Jacobian is nearly singular (README "The cylinder benchmark": the
+coarsest mesh's branch ends at Wi 1.55 instead of 1.26). Log-conformation starts from
+the last state's conformation (:func:`viscogrow.fem.conformation.continuation_start`):
+a linear extrapolation of the conformation need not be positive definite.
+
+A long continuation can be resumed: :func:`state_arrays` of the last converged states
+go into a checkpoint, :func:`restored_state` makes them fields again, and ``start``
+continues from there as the uninterrupted continuation would.
 """
 from __future__ import annotations
 
@@ -22,7 +33,7 @@ from typing import Any, Callable
 import numpy as np
 from dolfinx import fem
 
-from viscogrow.continuation import Branch, BranchPoint, StepFailed, continue_branch
+from viscogrow.continuation import PREDICTORS, Branch, BranchPoint, StepFailed, continue_branch
 from viscogrow.expressions import Expression
 from viscogrow.fem.conformation import continuation_start
 from viscogrow.fem.problem import FEMProblem, FEMResult
@@ -75,33 +86,65 @@ def steady_problem(mesh, facet_tags, names, conditions: dict, *, viscosity: floa
         initial_velocity=initial_velocity, initial_stress=initial_stress, **options)
 
 
+def predicted_start(points: list[BranchPoint], tau: float, stress_formulation: str,
+                    predictor: str = "secant") -> tuple:
+    """Newton's start (velocity, stress) at ``tau`` from the converged ``points`` of the
+    branch (their solutions FEMResults or SteadyStates, the last reached last): the
+    secant through the last two, or the last alone (module docstring)."""
+    last = points[-1]
+    velocity = last.solution.velocity
+    stress = continuation_start(last.solution.stresses[0], last.parameter, tau,
+                                stress_formulation)
+    if predictor == "secant" and len(points) > 1 and stress_formulation == "stress":
+        before = points[-2]
+        ratio = (tau - last.parameter) / (last.parameter - before.parameter)
+        velocity, stress = (_extrapolated(now, then, ratio) for now, then in (
+            (velocity, before.solution.velocity), (stress, before.solution.stresses[0])))
+    return velocity, stress
+
+
+def _extrapolated(now, then, ratio: float):
+    """now + ratio (now - then), dof by dof: a Function of now's space (both in it)."""
+    function = fem.Function(now.function_space)
+    function.x.array[:] = (1 + ratio) * now.x.array - ratio * then.x.array
+    return function
+
+
 def continue_in_relaxation_time(problem_at: Callable[[float, tuple | None], FEMProblem],
                                 relaxation_times: list[float], stress_formulation: str,
                                 max_halvings: int, min_step: float = 0.0,
                                 on_point: Callable[[Branch], None] | None = None,
-                                start: tuple[float, SteadyState] | None = None) -> Branch:
+                                start: list[tuple[float, SteadyState]] = (),
+                                predictor: str = "secant") -> Branch:
     """The steady branch through the increasing ``relaxation_times`` (module docstring).
 
     ``problem_at(tau, start)`` is the steady problem at tau, Newton started from
-    ``start`` = (velocity, stress) of the previous converged state (None: from rest).
-    A failed step is halved at most ``max_halvings`` times in a row, and not below
-    ``min_step`` in tau, and ``on_point(branch)`` is called after each converged tau
-    (:func:`viscogrow.continuation.continue_branch`). ``start`` = (tau, state) of a
-    converged state (:func:`restored_state`) continues from there.
-    The branch's solutions are the :class:`FEMResult` of each converged tau; where it
-    ends, ``failure`` says why (:class:`viscogrow.continuation.Branch`)."""
+    ``start`` = (velocity, stress) predicted from the converged states
+    (:func:`predicted_start`; None: from rest). A failed step is halved at most
+    ``max_halvings`` times in a row, and not below ``min_step`` in tau, and
+    ``on_point(branch)`` is called after each converged tau
+    (:func:`viscogrow.continuation.continue_branch`). ``start``: the (tau, state) of the
+    last converged states of an earlier continuation (:func:`restored_state`), the last
+    last, to continue from. The branch's solutions are the :class:`FEMResult` of each
+    converged tau; where it ends, ``failure`` says why
+    (:class:`viscogrow.continuation.Branch`)."""
+    if predictor not in PREDICTORS:
+        raise ValueError(f"predictor: expected one of {PREDICTORS}, got {predictor!r}")
+    start_points = [BranchPoint(tau, state) for tau, state in start]
+    reached = list(start_points)
 
     def solve(tau: float, previous) -> FEMResult:
-        start = None
-        if previous is not None:
-            last = previous.solution
-            start = (last.velocity, continuation_start(last.stresses[0], previous.parameter,
-                                                        tau, stress_formulation))
+        guess = (None if previous is None
+                 else predicted_start(reached, tau, stress_formulation, predictor))
         try:
-            return solve_fem(problem_at(tau, start))
+            return solve_fem(problem_at(tau, guess))
         except FEMDivergence as error:
             raise StepFailed(str(error)) from None
 
+    def reach(branch: Branch) -> None:
+        reached[:] = branch.points[-2:]
+        if on_point is not None:
+            on_point(branch)
+
     return continue_branch(solve, relaxation_times, max_halvings=max_halvings,
-                           min_step=min_step, on_point=on_point,
-                           start=None if start is None else BranchPoint(*start))
+                           min_step=min_step, on_point=reach, start=start_points)

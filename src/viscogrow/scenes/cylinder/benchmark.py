@@ -61,6 +61,7 @@ class CylinderParameters:
     weissenberg: float = 1.0          # the end of the continuation
     weissenberg_step: float = 0.1
     continuation_retries: int = 3
+    continuation_predictor: str = "secant"   # viscogrow.fem.steady.predicted_start
     mesh_size: float = 0.5
     cylinder_mesh_size: float = 0.05
     wake_mesh_size: float = 0.1
@@ -161,8 +162,8 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
     """The benchmark continued in Wi (module docstring); each converged Wi is measured
     as it is reached and ``on_point(branch)`` called with the branch so far.
 
-    With ``checkpoint`` (a path stem, :mod:`viscogrow.fem.checkpoint`) each converged
-    state and the branch so far are saved there before ``on_point``; with ``resume``
+    With ``checkpoint`` (a path stem, :mod:`viscogrow.fem.checkpoint`) the last two
+    converged states and the branch so far are saved there before ``on_point``; with ``resume``
     the branch continues from such a checkpoint, if there is one, as the uninterrupted
     run would (the same mesh and ranks). A finished branch removes it."""
     mesh, facet_tags, names = confined_cylinder_mesh(
@@ -174,7 +175,7 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
     wake_x = params.radius + (params.downstream - params.radius) * np.linspace(
         0.0, 1.0, params.wake_points)**2
     wake = np.column_stack([wake_x, np.zeros_like(wake_x)])
-    measured, start = CylinderBranch(wall, wake_x), None
+    measured, start = CylinderBranch(wall, wake_x), []
 
     def problem_at(tau, start):
         progress(params.weissenberg_of(tau) / max(params.weissenberg, 1e-300))
@@ -182,12 +183,10 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
 
     if checkpoint and resume and has_checkpoint(checkpoint, comm):
         saved = read_checkpoint(checkpoint, comm)
-        tau = saved["relaxation_time"]
-        state = restored_state(cylinder_problem(params, mesh, facet_tags, names, tau),
-                               saved["fields"])
-        measured = replace(saved["branch"], last=state,
-                           resumed_from=params.weissenberg_of(tau))
-        start = (tau, state)
+        start = [(tau, restored_state(cylinder_problem(params, mesh, facet_tags, names, tau),
+                                      arrays)) for tau, arrays in saved["states"]]
+        measured = replace(saved["branch"], last=start[-1][1],
+                           resumed_from=params.weissenberg_of(start[-1][0]))
 
     def measure(branch) -> None:
         point = branch.points[-1]
@@ -199,8 +198,9 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
         measured.wake_stress.append(sample(mesh, result.stresses[0], wake).reshape(len(wake), 3))
         measured.dofs, measured.last = result.dofs, result
         if checkpoint:
+            # the last two states: the next start is predicted from both
             write_checkpoint(checkpoint, comm, {
-                "relaxation_time": point.parameter, "fields": state_arrays(result),
+                "states": [(p.parameter, state_arrays(p.solution)) for p in branch.points[-2:]],
                 "branch": replace(measured, last=None)})
         on_point(measured)
 
@@ -210,7 +210,7 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
         problem_at, [params.relaxation_time(wi) for wi in params.weissenbergs],
         params.stress_formulation, params.continuation_retries,
         min_step=params.relaxation_time(params.weissenberg_step) / 2**params.continuation_retries,
-        on_point=measure, start=start)
+        on_point=measure, start=start, predictor=params.continuation_predictor)
     if checkpoint:  # a branch that ended is a result: resuming would end it again
         remove_checkpoint(checkpoint, comm)
     if not branch.complete:

@@ -6,11 +6,13 @@ from typing import Literal, Optional
 
 from pydantic import Field
 
+from ...continuation import PREDICTORS
 from ...fem.problem import CHOICES
 from ...schema import NonNegativeNumber, PositiveNumber, Section as _Base, given, unused_key
 
 StressFormulation = Literal[CHOICES["stress_formulation"]]
 StressFamily = Literal[CHOICES["stress_family"]]
+Predictor = Literal[PREDICTORS]
 
 
 class MeshSection(_Base):
@@ -47,8 +49,10 @@ class Section(_Base):
     half-width H, from x = -upstream to x = downstream), the mean inflow velocity U,
     the continuation in Wi = tau U / R from 0 to the material's tau in steps of
     ``weissenberg_step`` (a failed step is halved, down to weissenberg_step /
-    2^``continuation_retries``, which is how closely the end of a branch is located),
-    and the number of samples along the wake centreline."""
+    2^``continuation_retries``, which is how closely the end of a branch is located;
+    each Wi's Newton starts from ``continuation_predictor``: ``secant``, through the last
+    two converged states, or ``previous``, the last; :mod:`viscogrow.fem.steady`), and
+    the number of samples along the wake centreline."""
 
     radius: PositiveNumber = 1.0
     half_width: PositiveNumber = 2.0
@@ -57,6 +61,7 @@ class Section(_Base):
     mean_velocity: PositiveNumber = 1.0
     weissenberg_step: PositiveNumber = 0.1
     continuation_retries: int = 3
+    continuation_predictor: Predictor = "secant"  # README: the branch reaches further
     wake_points: int = 201
     mesh: MeshSection = Field(default_factory=MeshSection)
     fem: FEMSection = Field(default_factory=FEMSection)

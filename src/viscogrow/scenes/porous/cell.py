@@ -43,6 +43,7 @@ class GrainCellParameters:
     bands: tuple[tuple[float, float], tuple[float, float]] | None = None
     continuation_step: float = 0.02   # of g tau (of tau when g = 0)
     continuation_retries: int = 3
+    continuation_predictor: str = "secant"  # viscogrow.fem.steady.predicted_start
     steady_time: float = 1e8          # in units of 1/g, else tau, else 1
     stress_formulation: str = "stress"  # | "log_conformation" (viscogrow.fem.conformation)
     devss: bool = False               # DEVSS-G (viscogrow.fem.forms)

@@ -217,7 +217,8 @@ def solve_grain_cell(params: GrainCellParameters, comm: MPI.Comm = MPI.COMM_WORL
     continued = continue_in_relaxation_time(
         lambda tau, start: grain_cell_problem(replace(params, relaxation_time=tau), mesh,
                                               facet_tags, names, start),
-        continuation_times(params), params.stress_formulation, params.continuation_retries)
+        continuation_times(params), params.stress_formulation, params.continuation_retries,
+        predictor=params.continuation_predictor)
     taus = continued.parameters
     k_cells = [cell_permeability(params, mesh, result, bands)["k_cell"]
                for result in continued.solutions]

@@ -1,0 +1,73 @@
+"""Natural continuation (viscogrow.continuation) and Newton's start along a steady
+branch (viscogrow.fem.steady.predicted_start): exact on branches whose answers are known."""
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from dolfinx import fem, mesh
+from mpi4py import MPI
+
+from viscogrow import compat
+from viscogrow.continuation import BranchPoint, continue_branch
+from viscogrow.fem.steady import predicted_start
+
+
+def test_a_branch_started_from_reached_points_walks_the_targets_beyond_them():
+    """``start`` (as a resumed run restores it): the targets up to its last point are
+    skipped, ``solve`` gets that point first, and ``on_point`` sees each new point once."""
+    seen, previous_of = [], {}
+
+    def solve(p, previous):
+        previous_of[p] = previous.parameter
+        return p**2
+
+    start = [BranchPoint(0.1, 0.01), BranchPoint(0.2, 0.04)]
+    branch = continue_branch(solve, [0.0, 0.1, 0.2, 0.3, 0.4], start=start,
+                             on_point=lambda b: seen.append(b.points[-1].parameter))
+    assert branch.complete and branch.parameters == [0.1, 0.2, 0.3, 0.4]
+    assert seen == [0.3, 0.4] and previous_of == {0.3: 0.2, 0.4: 0.3}
+    assert branch.solutions == pytest.approx([0.01, 0.04, 0.09, 0.16])
+
+
+def _states(values_at, taus):
+    """BranchPoints whose solutions have ``velocity`` and ``stresses[0]`` Functions of
+    P1 holding values_at(tau)."""
+    domain = mesh.create_unit_square(MPI.COMM_SELF, 2, 2)
+    space = compat.function_space(domain, compat.element(domain, "Lagrange", 1))
+    points = []
+    for tau in taus:
+        velocity, stress = fem.Function(space), fem.Function(space)
+        velocity.x.array[:], stress.x.array[:] = values_at(tau), 2 * values_at(tau)
+        points.append(BranchPoint(tau, SimpleNamespace(velocity=velocity, stresses=[stress])))
+    return points
+
+
+def test_the_secant_start_is_exact_on_a_linear_branch():
+    """X(tau) = a + b tau, states at tau = 0.2 and 0.3: the secant start at 0.45 (a step
+    1.5 times the last: the ratio r = 1.5) is X(0.45) to
+    round-off; the "previous" start is X(0.3)."""
+    a, b = np.linspace(1.0, 2.0, 9), np.linspace(-3.0, 5.0, 9)
+    points = _states(lambda tau: a + b * tau, [0.2, 0.3])
+    velocity, stress = predicted_start(points, 0.45, "stress", "secant")
+    np.testing.assert_allclose(velocity.x.array, a + b * 0.45, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(stress.x.array, 2 * (a + b * 0.45), rtol=0, atol=1e-14)
+    velocity, stress = predicted_start(points, 0.45, "stress", "previous")
+    np.testing.assert_allclose(velocity.x.array, a + b * 0.3, rtol=0, atol=1e-14)
+
+
+def test_the_secant_start_errs_at_second_order_on_a_curved_branch():
+    """X(tau) = exp(tau): from states at tau - h and tau, the start at tau + h errs by
+    h^2 X'' (Taylor) where the previous state's start errs by h X': halving h quarters
+    the one (ratio 4.0 +- 0.1) and halves the other (2.0 +- 0.05)."""
+    def errors(h):
+        points = _states(lambda tau: np.full(9, np.exp(tau)), [1.0 - h, 1.0])
+        secant, _ = predicted_start(points, 1.0 + h, "stress", "secant")
+        previous, _ = predicted_start(points, 1.0 + h, "stress", "previous")
+        return (abs(secant.x.array[0] - np.exp(1.0 + h)),
+                abs(previous.x.array[0] - np.exp(1.0 + h)))
+
+    (secant_h, previous_h), (secant_half, previous_half) = errors(0.02), errors(0.01)
+    assert secant_h / secant_half == pytest.approx(4.0, abs=0.1)
+    assert previous_h / previous_half == pytest.approx(2.0, abs=0.05)
