@@ -17,7 +17,7 @@ a failed step halved (:func:`viscogrow.continuation.continue_branch`). The start
 first order in the step, where the last state alone (``previous``) is zeroth order:
 with equal steps Newton starts O(dtau^2) from the branch instead of O(dtau), which
 matters where the Jacobian is nearly singular (README "The cylinder benchmark": the
-coarsest mesh's branch ends at Wi 1.55 instead of 1.26). Log-conformation starts from
+branches reach further). Log-conformation starts from
 the last state's conformation (:func:`viscogrow.fem.conformation.continuation_start`):
 a linear extrapolation of the conformation need not be positive definite.
 
