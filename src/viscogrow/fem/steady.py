@@ -17,8 +17,7 @@ a failed step halved (:func:`viscogrow.continuation.continue_branch`). The start
 first order in the step, where the last state alone (``previous``) is zeroth order:
 with equal steps Newton starts O(dtau^2) from the branch instead of O(dtau), which
 matters where the Jacobian is nearly singular (README "The cylinder benchmark": the
-branches reach further). Log-conformation starts from
-the last state's conformation (:func:`viscogrow.fem.conformation.continuation_start`):
+branches reach further). Log-conformation starts from the last state's conformation (:func:`viscogrow.fem.conformation.continuation_start`):
 a linear extrapolation of the conformation need not be positive definite.
 
 A long continuation can be resumed: :func:`state_arrays` of the last converged states
@@ -123,9 +122,9 @@ def continue_in_relaxation_time(problem_at: Callable[[float, tuple | None], FEMP
     (:func:`predicted_start`; None: from rest). A failed step is halved at most
     ``max_halvings`` times in a row, and not below ``min_step`` in tau, and
     ``on_point(branch)`` is called after each converged tau
-    (:func:`viscogrow.continuation.continue_branch`). ``start``: the (tau, state) of the
-    last converged states of an earlier continuation (:func:`restored_state`), the last
-    last, to continue from. The branch's solutions are the :class:`FEMResult` of each
+    (:func:`viscogrow.continuation.continue_branch`). ``start``: (tau, state) of the last
+    converged states of an earlier continuation (:func:`restored_state`), in the order
+    reached, to continue from. The branch's solutions are the :class:`FEMResult` of each
     converged tau; where it ends, ``failure`` says why
     (:class:`viscogrow.continuation.Branch`)."""
     if predictor not in PREDICTORS:

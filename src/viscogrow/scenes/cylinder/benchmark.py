@@ -163,9 +163,9 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
     as it is reached and ``on_point(branch)`` called with the branch so far.
 
     With ``checkpoint`` (a path stem, :mod:`viscogrow.fem.checkpoint`) the last two
-    converged states and the branch so far are saved there before ``on_point``; with ``resume``
-    the branch continues from such a checkpoint, if there is one, as the uninterrupted
-    run would (the same mesh and ranks). A finished branch removes it."""
+    converged states and the branch so far are saved there before ``on_point``; with
+    ``resume`` the branch continues from such a checkpoint, if there is one, as the
+    uninterrupted run would (the same mesh and ranks). A finished branch removes it."""
     mesh, facet_tags, names = confined_cylinder_mesh(
         params.radius, params.half_width, params.upstream, params.downstream,
         params.mesh_size, params.cylinder_mesh_size, params.wake_mesh_size,
@@ -175,7 +175,7 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
     wake_x = params.radius + (params.downstream - params.radius) * np.linspace(
         0.0, 1.0, params.wake_points)**2
     wake = np.column_stack([wake_x, np.zeros_like(wake_x)])
-    measured, start = CylinderBranch(wall, wake_x), []
+    measured, resumed = CylinderBranch(wall, wake_x), []
 
     def problem_at(tau, start):
         progress(params.weissenberg_of(tau) / max(params.weissenberg, 1e-300))
@@ -183,10 +183,10 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
 
     if checkpoint and resume and has_checkpoint(checkpoint, comm):
         saved = read_checkpoint(checkpoint, comm)
-        start = [(tau, restored_state(cylinder_problem(params, mesh, facet_tags, names, tau),
-                                      arrays)) for tau, arrays in saved["states"]]
-        measured = replace(saved["branch"], last=start[-1][1],
-                           resumed_from=params.weissenberg_of(start[-1][0]))
+        resumed = [(tau, restored_state(cylinder_problem(params, mesh, facet_tags, names, tau),
+                                        arrays)) for tau, arrays in saved["states"]]
+        measured = replace(saved["branch"], last=resumed[-1][1],
+                           resumed_from=params.weissenberg_of(resumed[-1][0]))
 
     def measure(branch) -> None:
         point = branch.points[-1]
@@ -210,7 +210,7 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
         problem_at, [params.relaxation_time(wi) for wi in params.weissenbergs],
         params.stress_formulation, params.continuation_retries,
         min_step=params.relaxation_time(params.weissenberg_step) / 2**params.continuation_retries,
-        on_point=measure, start=start, predictor=params.continuation_predictor)
+        on_point=measure, start=resumed, predictor=params.continuation_predictor)
     if checkpoint:  # a branch that ended is a result: resuming would end it again
         remove_checkpoint(checkpoint, comm)
     if not branch.complete:
