@@ -10,9 +10,10 @@ Wi = 0, step, ..., tau U / R and records, per converged Wi, ``/summary/weissenbe
 ``/summary/largest_weissenberg``; the polymer stress along the cylinder wall
 (``/runs/.../wall``: x, y, angle from the rear stagnation point, S_xx, S_xy, S_yy per
 Wi) and the wake centreline (``wake``), written into results.h5 as each Wi converges
-(marked incomplete until the run ends: a killed run keeps the branch so far), and each
-converged state into a checkpoint (``run_checkpoint.rank<r>-of-<n>.pkl`` beside it), from
-which ``viscogrow run --resume`` continues (``/summary/resumed_from_weissenberg``). A
+(marked incomplete until the run ends: a killed run keeps the branch so far), and the
+last two converged states into a checkpoint (``run_checkpoint.rank<r>-of-<n>.pkl``
+beside it), from which ``viscogrow run --resume`` continues
+(``/summary/resumed_from_weissenberg``). A
 branch that ends early keeps what converged, says where and why, and the run exits 1.
 """
 from __future__ import annotations
