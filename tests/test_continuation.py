@@ -71,3 +71,39 @@ def test_the_secant_start_errs_at_second_order_on_a_curved_branch():
     (secant_h, previous_h), (secant_half, previous_half) = errors(0.02), errors(0.01)
     assert secant_h / secant_half == pytest.approx(4.0, abs=0.1)
     assert previous_h / previous_half == pytest.approx(2.0, abs=0.05)
+
+
+def test_the_log_conformation_secant_extrapolates_psi():
+    """Log-conformation: states S(tau) = (eta/tau)(exp Psi(tau) - I) with Psi linear in
+    tau (a symmetric 2x2 per node, off-diagonal and anisotropic), at tau = 0.2 and 0.3:
+    the start at 0.4 is the stress of Psi(0.4) to round-off (the secant is taken in
+    Psi, not in S or C); without eta, the last state's conformation at the new tau."""
+    from viscogrow.fem.conformation import stress_values
+
+    eta, nodes = 0.7, 9
+    a = np.column_stack([np.linspace(0.1, 0.5, nodes), np.linspace(-0.2, 0.3, nodes),
+                         np.linspace(0.0, -0.4, nodes)]).ravel()
+    b = np.column_stack([np.linspace(1.0, 2.0, nodes), np.linspace(0.5, -0.5, nodes),
+                         np.linspace(-1.0, 0.3, nodes)]).ravel()
+    domain = mesh.create_unit_square(MPI.COMM_SELF, 2, 2)
+    space = compat.function_space(domain, compat.element(domain, "Lagrange", 1, shape=(3,)))
+    points = []
+    for tau in (0.2, 0.3):
+        stress = fem.Function(space)
+        stress.x.array[:] = stress_values(a + b * tau, eta / tau)
+        points.append(BranchPoint(tau, SimpleNamespace(velocity=stress, stresses=[stress])))
+    _, start = predicted_start(points, 0.4, "log_conformation", "secant", viscosity=eta)
+    expected = stress_values(a + b * 0.4, eta / 0.4)
+    np.testing.assert_allclose(start.x.array, expected, rtol=1e-12, atol=1e-12)
+    _, last = predicted_start(points, 0.4, "log_conformation", "secant")
+    np.testing.assert_allclose(values_of(last, space), stress_values(a + b * 0.3, eta / 0.4),
+                               rtol=1e-12, atol=1e-12)
+
+
+def values_of(value, space) -> np.ndarray:
+    """The values of a Function or of a UFL expression of Functions of ``space``."""
+    if hasattr(value, "x"):
+        return value.x.array
+    function = fem.Function(space)
+    function.interpolate(compat.expression(value, space))
+    return function.x.array

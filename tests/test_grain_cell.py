@@ -186,16 +186,18 @@ def test_bad_grains_key_exits_2_with_one_line(tmp_path, case, section, expected)
 
 
 def test_log_conformation_continues_the_single_grain_past_the_stress_formulation():
-    """The bundled single grain at g tau = 0.15, continued in steps of 0.05: the stress
-    formulation's branch ends first (measured 0.100 on this mesh, 0.116 on a finer one:
-    the grain's stress boundary layers), log-conformation converges (its end: 0.213).
-    Bounds: the stress branch ends below 0.13, log-conformation reaches 0.15, and their
-    k_cell agree at g tau = 0.05 within their discretisation difference (measured 7e-4
-    of k_cell; bound 5e-3)."""
+    """The bundled single grain at g tau = 0.15: the stress formulation's branch, continued
+    in steps of 0.025 (the bundled study's), ends first (measured 0.100 on this mesh,
+    0.116 on a finer one: the grain's stress boundary layers; in steps of 0.05 the
+    secant start takes it to 0.15, README "Grains"), log-conformation in steps of 0.05
+    converges (its end: 0.266 in steps of 0.025). Bounds: the stress branch ends below
+    0.13, log-conformation reaches 0.15, and their k_cell agree at g tau = 0.05 within
+    their discretisation difference (measured 7e-4 of k_cell; bound 5e-3)."""
     cell = dict(half_width=1.0, length=4.0, grains=((0.0, 2.0, 0.3),), growth_rate=1.0,
                 mesh_size=0.25, grain_mesh_size=0.05, continuation_step=0.05)
     with pytest.raises(GrainCellDivergence) as stopped:
-        solve_grain_cell(GrainCellParameters(relaxation_time=0.15, **cell))
+        solve_grain_cell(GrainCellParameters(relaxation_time=0.15,
+                                             **{**cell, "continuation_step": 0.025}))
     assert stopped.value.branch["relaxation_time"][-1] < 0.13
     log = solve_grain_cell(GrainCellParameters(relaxation_time=0.15,
                                                stress_formulation="log_conformation", **cell))

@@ -17,8 +17,11 @@ a failed step halved (:func:`viscogrow.continuation.continue_branch`). The start
 first order in the step, where the last state alone (``previous``) is zeroth order:
 with equal steps Newton starts O(dtau^2) from the branch instead of O(dtau), which
 matters where the Jacobian is nearly singular (README "The cylinder benchmark": the
-branches reach further). Log-conformation starts from the last state's conformation (:func:`viscogrow.fem.conformation.continuation_start`):
-a linear extrapolation of the conformation need not be positive definite.
+branches reach further). With log-conformation the secant extrapolates
+Psi = log C, C = I + S tau/eta, node by node (DG stresses), so the start's conformation
+exp Psi stays positive definite where a linear extrapolation of C need not; from one
+state (or without eta) it is that state's conformation
+(:func:`viscogrow.fem.conformation.continuation_start`).
 
 A long continuation can be resumed: :func:`state_arrays` of the last converged states
 go into a checkpoint, :func:`restored_state` makes them fields again, and ``start``
@@ -34,7 +37,7 @@ from dolfinx import fem
 
 from viscogrow.continuation import PREDICTORS, Branch, BranchPoint, StepFailed, continue_branch
 from viscogrow.expressions import Expression
-from viscogrow.fem.conformation import continuation_start
+from viscogrow.fem.conformation import continuation_start, log_conformation_values, stress_values
 from viscogrow.fem.problem import FEMProblem, FEMResult
 from viscogrow.fem.spaces import PRESSURE, VELOCITY, mixed_space, stress_index
 from viscogrow.fem.stepping import FEMDivergence, solve_fem
@@ -86,26 +89,39 @@ def steady_problem(mesh, facet_tags, names, conditions: dict, *, viscosity: floa
 
 
 def predicted_start(points: list[BranchPoint], tau: float, stress_formulation: str,
-                    predictor: str = "secant") -> tuple:
+                    predictor: str = "secant", viscosity: float | None = None) -> tuple:
     """Newton's start (velocity, stress) at ``tau`` from the converged ``points`` of the
     branch (their solutions FEMResults or SteadyStates, the last reached last): the
-    secant through the last two, or the last alone (module docstring)."""
+    secant through the last two, or the last alone (module docstring); ``viscosity``:
+    the mode's eta, which log-conformation's secant needs."""
     last = points[-1]
     velocity = last.solution.velocity
     stress = continuation_start(last.solution.stresses[0], last.parameter, tau,
                                 stress_formulation)
-    if predictor == "secant" and len(points) > 1 and stress_formulation == "stress":
-        before = points[-2]
-        ratio = (tau - last.parameter) / (last.parameter - before.parameter)
-        velocity, stress = (_extrapolated(now, then, ratio) for now, then in (
-            (velocity, before.solution.velocity), (stress, before.solution.stresses[0])))
-    return velocity, stress
+    if predictor != "secant" or len(points) < 2:
+        return velocity, stress
+    before = points[-2]
+    ratio = (tau - last.parameter) / (last.parameter - before.parameter)
+    now, then = last.solution.stresses[0], before.solution.stresses[0]
+    if stress_formulation == "stress":
+        stress = _extrapolated(now.x.array, then.x.array, ratio, now.function_space)
+    elif viscosity is not None and before.parameter > 0:  # tau = 0 has no conformation
+        psi = _extrapolated(log_conformation_values(now.x.array, viscosity / last.parameter),
+                            log_conformation_values(then.x.array, viscosity / before.parameter),
+                            ratio)
+        stress = fem.Function(now.function_space)
+        stress.x.array[:] = stress_values(psi, viscosity / tau)
+    return (_extrapolated(velocity.x.array, before.solution.velocity.x.array, ratio,
+                          velocity.function_space), stress)
 
 
-def _extrapolated(now, then, ratio: float):
-    """now + ratio (now - then), dof by dof: a Function of now's space (both in it)."""
-    function = fem.Function(now.function_space)
-    function.x.array[:] = (1 + ratio) * now.x.array - ratio * then.x.array
+def _extrapolated(now: np.ndarray, then: np.ndarray, ratio: float, space=None):
+    """now + ratio (now - then), dof by dof; a Function of ``space`` if given."""
+    values = (1 + ratio) * now - ratio * then
+    if space is None:
+        return values
+    function = fem.Function(space)
+    function.x.array[:] = values
     return function
 
 
@@ -114,7 +130,8 @@ def continue_in_relaxation_time(problem_at: Callable[[float, tuple | None], FEMP
                                 max_halvings: int, min_step: float = 0.0,
                                 on_point: Callable[[Branch], None] | None = None,
                                 start: list[tuple[float, SteadyState]] = (),
-                                predictor: str = "secant") -> Branch:
+                                predictor: str = "secant",
+                                viscosity: float | None = None) -> Branch:
     """The steady branch through the increasing ``relaxation_times`` (module docstring).
 
     ``problem_at(tau, start)`` is the steady problem at tau, Newton started from
@@ -124,7 +141,8 @@ def continue_in_relaxation_time(problem_at: Callable[[float, tuple | None], FEMP
     ``on_point(branch)`` is called after each converged tau
     (:func:`viscogrow.continuation.continue_branch`). ``start``: (tau, state) of the last
     converged states of an earlier continuation (:func:`restored_state`), in the order
-    reached, to continue from. The branch's solutions are the :class:`FEMResult` of each
+    reached, to continue from; ``viscosity``: the mode's eta (:func:`predicted_start`).
+    The branch's solutions are the :class:`FEMResult` of each
     converged tau; where it ends, ``failure`` says why
     (:class:`viscogrow.continuation.Branch`)."""
     if predictor not in PREDICTORS:
@@ -134,7 +152,7 @@ def continue_in_relaxation_time(problem_at: Callable[[float, tuple | None], FEMP
 
     def solve(tau: float, previous) -> FEMResult:
         guess = (None if previous is None
-                 else predicted_start(reached, tau, stress_formulation, predictor))
+                 else predicted_start(reached, tau, stress_formulation, predictor, viscosity))
         try:
             return solve_fem(problem_at(tau, guess))
         except FEMDivergence as error:

@@ -210,7 +210,8 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
         problem_at, [params.relaxation_time(wi) for wi in params.weissenbergs],
         params.stress_formulation, params.continuation_retries,
         min_step=params.relaxation_time(params.weissenberg_step) / 2**params.continuation_retries,
-        on_point=measure, start=resumed, predictor=params.continuation_predictor)
+        on_point=measure, start=resumed, predictor=params.continuation_predictor,
+        viscosity=params.polymer_viscosity)
     if checkpoint:  # a branch that ended is a result: resuming would end it again
         remove_checkpoint(checkpoint, comm)
     if not branch.complete:

@@ -218,7 +218,7 @@ def solve_grain_cell(params: GrainCellParameters, comm: MPI.Comm = MPI.COMM_WORL
         lambda tau, start: grain_cell_problem(replace(params, relaxation_time=tau), mesh,
                                               facet_tags, names, start),
         continuation_times(params), params.stress_formulation, params.continuation_retries,
-        predictor=params.continuation_predictor)
+        predictor=params.continuation_predictor, viscosity=params.viscosity)
     taus = continued.parameters
     k_cells = [cell_permeability(params, mesh, result, bands)["k_cell"]
                for result in continued.solutions]
