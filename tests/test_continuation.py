@@ -107,3 +107,23 @@ def values_of(value, space) -> np.ndarray:
     function = fem.Function(space)
     function.interpolate(compat.expression(value, space))
     return function.x.array
+
+
+def test_a_psi_beyond_round_off_falls_back_to_the_last_conformation():
+    """Psi_xx falling linearly, -20 and -35 at tau = 0.2 and 0.3: the secant's -50 at 0.4
+    is a conformation eigenvalue exp(-50) ~ 2e-22, which I + S/mu cannot hold beside 1
+    (the solver takes the log again), so the start is the last state's conformation."""
+    from viscogrow.fem.conformation import stress_values
+
+    eta, nodes = 0.7, 9
+    psi = lambda tau: np.tile([10.0 - 150.0 * tau, 0.0, 0.1], nodes)  # noqa: E731
+    domain = mesh.create_unit_square(MPI.COMM_SELF, 2, 2)
+    space = compat.function_space(domain, compat.element(domain, "Lagrange", 1, shape=(3,)))
+    points = []
+    for tau in (0.2, 0.3):
+        stress = fem.Function(space)
+        stress.x.array[:] = stress_values(psi(tau), eta / tau)
+        points.append(BranchPoint(tau, SimpleNamespace(velocity=stress, stresses=[stress])))
+    _, start = predicted_start(points, 0.4, "log_conformation", "secant", viscosity=eta)
+    np.testing.assert_allclose(values_of(start, space), stress_values(psi(0.3), eta / 0.4),
+                               rtol=1e-12, atol=1e-12)

@@ -19,8 +19,9 @@ with equal steps Newton starts O(dtau^2) from the branch instead of O(dtau), whi
 matters where the Jacobian is nearly singular (README "The cylinder benchmark": the
 branches reach further). With log-conformation the secant extrapolates
 Psi = log C, C = I + S tau/eta, node by node (DG stresses), so the start's conformation
-exp Psi stays positive definite where a linear extrapolation of C need not; from one
-state (or without eta) it is that state's conformation
+exp Psi stays positive definite where a linear extrapolation of C need not (where its
+eigenvalues fall below round-off beside 1, so that I + S/mu is not, the last state's
+start serves); from one state (or without eta) it is that state's conformation
 (:func:`viscogrow.fem.conformation.continuation_start`).
 
 A long continuation can be resumed: :func:`state_arrays` of the last converged states
@@ -34,6 +35,7 @@ from typing import Any, Callable
 
 import numpy as np
 from dolfinx import fem
+from mpi4py import MPI
 
 from viscogrow.continuation import PREDICTORS, Branch, BranchPoint, StepFailed, continue_branch
 from viscogrow.expressions import Expression
@@ -109,10 +111,24 @@ def predicted_start(points: list[BranchPoint], tau: float, stress_formulation: s
         psi = _extrapolated(log_conformation_values(now.x.array, viscosity / last.parameter),
                             log_conformation_values(then.x.array, viscosity / before.parameter),
                             ratio)
-        stress = fem.Function(now.function_space)
-        stress.x.array[:] = stress_values(psi, viscosity / tau)
+        values = stress_values(psi, viscosity / tau)
+        if _round_trips(values, viscosity / tau, now.function_space.mesh.comm):
+            stress = fem.Function(now.function_space)
+            stress.x.array[:] = values
     return (_extrapolated(velocity.x.array, before.solution.velocity.x.array, ratio,
                           velocity.function_space), stress)
+
+
+def _round_trips(stress: np.ndarray, modulus: float, comm) -> bool:
+    """Whether the solver can take Psi = log(I + S/mu) of the start ``stress`` again on
+    every rank: an extrapolated Psi whose conformation has eigenvalues below round-off
+    beside 1 does not survive S = mu (exp Psi - I) (the last state's start then serves)."""
+    try:
+        log_conformation_values(stress, modulus)
+        fine = True
+    except ValueError:
+        fine = False
+    return bool(comm.allreduce(fine, op=MPI.LAND))
 
 
 def _extrapolated(now: np.ndarray, then: np.ndarray, ratio: float, space=None):
