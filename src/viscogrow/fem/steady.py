@@ -41,8 +41,7 @@ from viscogrow.continuation import PREDICTORS, Branch, BranchPoint, StepFailed, 
 from viscogrow.expressions import Expression
 from viscogrow.fem.conformation import continuation_start, log_conformation_values, stress_values
 from viscogrow.fem.problem import FEMProblem, FEMResult
-from viscogrow.fem.spaces import PRESSURE, VELOCITY, mixed_space, stress_index
-from viscogrow.fem.stepping import FEMDivergence, solve_fem
+from viscogrow.fem.stepping import FEMDivergence, field_spaces, solve_fem
 from viscogrow.material import Material, MaxwellMode
 
 
@@ -63,13 +62,9 @@ def state_arrays(result: FEMResult | SteadyState) -> list[np.ndarray]:
 def restored_state(problem: FEMProblem, arrays: list[np.ndarray]) -> SteadyState:
     """The :func:`state_arrays` of a state of ``problem``'s mesh and spaces as fields again
     (the same mesh and ranks: the spaces are built as the solver builds them)."""
-    modes = len(problem.material.modes)
-    W = mixed_space(problem.mesh, problem.velocity_degree, problem.stress_family,
-                    problem.stress_degree, modes, problem.devss)
     functions = []
-    for sub, values in zip([VELOCITY, PRESSURE] + [stress_index(i) for i in range(modes)],
-                           arrays):
-        function = fem.Function(W.sub(sub).collapse()[0])
+    for space, values in zip(field_spaces(problem), arrays):
+        function = fem.Function(space)
         function.x.array[:] = values
         functions.append(function)
     return SteadyState(functions[0], functions[1], functions[2:])

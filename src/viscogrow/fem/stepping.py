@@ -109,6 +109,17 @@ def _assign_initial_state(problem: FEMProblem, W, w: fem.Function) -> None:
     w.x.scatter_forward()
 
 
+def solution_space(problem: FEMProblem):
+    """The mixed space of ``problem``'s unknowns, as the solver builds it."""
+    return mixed_space(problem.mesh, problem.velocity_degree, problem.stress_family,
+                       problem.stress_degree, len(problem.material.modes), problem.devss)
+
+
+def field_spaces(problem: FEMProblem) -> list:
+    """The collapsed spaces of v, p and S_1..S_m of ``problem`` (those of FEMResult)."""
+    return _Fields(solution_space(problem), len(problem.material.modes)).spaces
+
+
 class _Fields:
     """Collapsed copies of v, p and S_i (sub-spaces and dof maps built once); log-
     conformation unknowns (``moduli`` given) are returned as the stresses S_i."""
@@ -176,8 +187,7 @@ class TimeStepper:
         self.before_step = before_step
         mesh = self.mesh = problem.mesh
         self.number_of_modes = len(problem.material.modes)
-        W = self.W = mixed_space(mesh, problem.velocity_degree, problem.stress_family,
-                                 problem.stress_degree, self.number_of_modes, problem.devss)
+        W = self.W = solution_space(problem)
         self.w, self.w_old, self.w_older = fem.Function(W), fem.Function(W), fem.Function(W)
         self.time = TimeLevel.create(mesh)
         self.motion = moving_mesh(problem, W)
