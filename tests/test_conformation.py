@@ -10,13 +10,14 @@ from dolfinx import fem
 from mpi4py import MPI
 from scipy.linalg import expm
 
-from viscogrow.fem.conformation import (SERIES_BELOW, exp_symmetric,
+from viscogrow.fem.conformation import (SERIES_BELOW, NotAConformation, exp_symmetric,
                                         log_conformation_values, stress_values)
+from viscogrow.fem.steady import continue_in_relaxation_time, steady_problem
 from viscogrow.geometry import channel_mesh
 from viscogrow.material import Material, MaxwellMode
-from viscogrow.reference import channel_sigma_xx
+from viscogrow.reference import channel_sigma_xx, channel_stationary_sigma_xx
 
-from test_fem_channel import solve_channel, wall_stress
+from test_fem_channel import CHANNEL_BCS, solve_channel, wall_stress
 
 # Psi = (xx, xy, yy): isotropic (q = 0), either side of the series switch, and far
 # from isotropy (q = 1, 25), where exp has eigenvalues up to e^7
@@ -46,8 +47,42 @@ def test_numpy_exp_and_log_are_expm_and_inverse():
 
 
 def test_log_refuses_a_stress_that_is_no_conformation():
-    with pytest.raises(ValueError, match="positive-definite"):
+    with pytest.raises(NotAConformation, match="positive-definite"):
         log_conformation_values(np.array([-1.5, 0.0, 0.0]), 1.0)  # C_xx = -0.5
+
+
+def test_a_start_with_no_conformation_fails_the_step_not_the_run():
+    """The steady channel (g = 1, eta = 0.5) continued in tau under log-conformation,
+    Newton's start beyond tau = 0.5 made no conformation (S_xx = -2 mu: C_xx = -1): those
+    steps fail and are halved, and the branch ends at 0.5 saying why, where the solver's
+    log used to stop the run with a ValueError (steady states exist up to g tau = 1, so
+    the end is the start's). The stress it reached is the closed form's stationary
+    sigma_xx at g tau = 0.5, -4/3 mu, to 1e-6 relative (the steady step's dt = 1e8 tau
+    leaves 1e-8; the uniform stress is exact in space)."""
+    mesh, tags, names = channel_mesh(half_width=1.0, length=2.0, mesh_size=1.0)
+    eta = 0.5
+
+    def problem_at(tau, start):
+        if start is None:
+            return steady_problem(mesh, tags, names, CHANNEL_BCS, viscosity=eta,
+                                  relaxation_time=tau, growth_rate=1.0, steady_time=1e8,
+                                  stress_formulation="log_conformation")
+        stress = (start[1] if tau <= 0.5
+                  else fem.Constant(mesh, np.array([-2 * eta / tau, 0.0, 0.0])))
+        return steady_problem(mesh, tags, names, CHANNEL_BCS, viscosity=eta,
+                              relaxation_time=tau, growth_rate=1.0, steady_time=1e8,
+                              stress_formulation="log_conformation",
+                              initial_velocity=lambda x: start[0],
+                              initial_stress=None if stress is None else lambda x, i: stress)
+
+    branch = continue_in_relaxation_time(problem_at, [0.0, 0.25, 0.5, 0.75],
+                                         "log_conformation", max_halvings=2, viscosity=eta)
+    assert branch.parameters == [0.0, 0.25, 0.5]
+    assert "Newton's start" in str(branch.failure) and "positive-definite" in str(branch.failure)
+    material = Material((MaxwellMode.from_parameters(tau=0.5, eta=eta),))
+    exact = channel_stationary_sigma_xx(1.0, material)
+    assert exact == pytest.approx(-4 / 3)
+    assert wall_stress(branch.solutions[-1])[-1] == pytest.approx(exact, rel=1e-6)
 
 
 @pytest.mark.parametrize("psi", SAMPLES.tolist())

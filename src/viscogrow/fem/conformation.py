@@ -36,6 +36,16 @@ import ufl
 SERIES_BELOW = 1e-4   # q below which cosh and sinh/x are their series (error < q^4/8!)
 
 
+class NotAConformation(ValueError):
+    """A stress S whose I + S/mu is not positive definite at ``nodes`` of ``total`` nodes:
+    it has no log-conformation (e.g. a continuation's start beyond round-off)."""
+
+    def __init__(self, nodes: int, total: int):
+        super().__init__(f"the stress is not a positive-definite conformation I + S/mu "
+                         f"at {nodes} of {total} nodes")
+        self.nodes, self.total = nodes, total
+
+
 def exp_symmetric(psi):
     """exp of a symmetric 2x2 UFL tensor (module docstring)."""
     m = (psi[0, 0] + psi[1, 1]) / 2
@@ -65,11 +75,26 @@ def log_conformation_values(stress: np.ndarray, modulus: float) -> np.ndarray:
     m = (xx + yy) / 2
     d = np.sqrt(((xx - yy) / 2) ** 2 + xy**2)
     if np.any(m - d <= 0):
-        raise ValueError("the stress is not a positive-definite conformation I + S/mu")
+        raise NotAConformation(int(np.count_nonzero(m - d <= 0)), m.size)
     ratio = np.divide(np.arctanh(d / m), d, out=1 / m, where=d > 1e-8 * m)
     half_log_det = np.log(m**2 - d**2) / 2
     return np.column_stack([half_log_det + ratio * (xx - m), ratio * xy,
                             half_log_det + ratio * (yy - m)]).ravel()
+
+
+def collective_log_conformation_values(stress: np.ndarray, modulus: float, comm) -> np.ndarray:
+    """:func:`log_conformation_values` of this rank's nodes, raising
+    :class:`NotAConformation` (nodes counted over all ranks, a ghost on each rank that
+    holds it) on every rank of ``comm`` if it fails on any, so that all ranks take the
+    same way on."""
+    try:
+        values, nodes = log_conformation_values(stress, modulus), 0
+    except NotAConformation as error:
+        values, nodes = None, error.nodes
+    nodes, total = comm.allreduce(nodes), comm.allreduce(stress.size // 3)
+    if nodes > 0:
+        raise NotAConformation(nodes, total)
+    return values
 
 
 def stress_values(psi: np.ndarray, modulus: float) -> np.ndarray:

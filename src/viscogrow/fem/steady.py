@@ -35,11 +35,12 @@ from typing import Any, Callable
 
 import numpy as np
 from dolfinx import fem
-from mpi4py import MPI
 
 from viscogrow.continuation import PREDICTORS, Branch, BranchPoint, StepFailed, continue_branch
 from viscogrow.expressions import Expression
-from viscogrow.fem.conformation import continuation_start, log_conformation_values, stress_values
+from viscogrow.fem.conformation import (NotAConformation, collective_log_conformation_values,
+                                        continuation_start, log_conformation_values,
+                                        stress_values)
 from viscogrow.fem.problem import FEMProblem, FEMResult
 from viscogrow.fem.stepping import FEMDivergence, field_spaces, solve_fem
 from viscogrow.material import Material, MaxwellMode
@@ -119,11 +120,10 @@ def _round_trips(stress: np.ndarray, modulus: float, comm) -> bool:
     every rank: an extrapolated Psi whose conformation has eigenvalues below round-off
     beside 1 does not survive S = mu (exp Psi - I) (the last state's start then serves)."""
     try:
-        log_conformation_values(stress, modulus)
-        fine = True
-    except ValueError:
-        fine = False
-    return bool(comm.allreduce(fine, op=MPI.LAND))
+        collective_log_conformation_values(stress, modulus, comm)
+    except NotAConformation:
+        return False
+    return True
 
 
 def _extrapolated(now: np.ndarray, then: np.ndarray, ratio: float, space=None):
@@ -168,6 +168,8 @@ def continue_in_relaxation_time(problem_at: Callable[[float, tuple | None], FEMP
             return solve_fem(problem_at(tau, guess))
         except FEMDivergence as error:
             raise StepFailed(str(error)) from None
+        except NotAConformation as error:  # even the last state's, beyond round-off
+            raise StepFailed(f"Newton's start: {error}") from None
 
     def reach(branch: Branch) -> None:
         reached[:] = branch.points[-2:]

@@ -65,7 +65,7 @@ from viscogrow.fem.fields import FieldWriter
 from viscogrow.fem.forms import TimeLevel, growing_maxwell_forms
 from viscogrow.fem.measure import integrate
 from viscogrow.fem.mesh_motion import moving_mesh
-from viscogrow.fem.conformation import log_conformation_values, stress_values
+from viscogrow.fem.conformation import collective_log_conformation_values, stress_values
 from viscogrow.fem.newton import NewtonSolver, VelocityCommutator
 from viscogrow.fem.problem import FEMProblem, FEMResult
 from viscogrow.fem.spaces import (PRESSURE, VELOCITY, mixed_space, stress_index,
@@ -84,6 +84,9 @@ def _log_conformation_moduli(problem: FEMProblem) -> list[float | None] | None:
 
 
 def _assign_initial_state(problem: FEMProblem, W, w: fem.Function) -> None:
+    """``w`` = the problem's initial velocity (and G = grad v) and stresses (their
+    log-conformation where those are the unknowns; :class:`NotAConformation` on every
+    rank if a stress has none)."""
     x = ufl.SpatialCoordinate(problem.mesh)
     moduli = _log_conformation_moduli(problem)
     pieces = []
@@ -105,7 +108,8 @@ def _assign_initial_state(problem: FEMProblem, W, w: fem.Function) -> None:
         function.interpolate(compat.expression(value, space))
         # DG dofs are nodal values: the log is taken node by node
         w.x.array[dofs] = (function.x.array if modulus is None
-                           else log_conformation_values(function.x.array, modulus))
+                           else collective_log_conformation_values(function.x.array, modulus,
+                                                                   problem.mesh.comm))
     w.x.scatter_forward()
 
 

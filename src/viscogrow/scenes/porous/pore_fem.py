@@ -106,7 +106,7 @@ from scipy.interpolate import BarycentricInterpolator
 from viscogrow import compat
 from viscogrow.continuation import StepFailed, continue_branch
 from viscogrow.fem.boundary import Inflow, NoSlip, Traction, wall
-from viscogrow.fem.conformation import continuation_start
+from viscogrow.fem.conformation import NotAConformation, continuation_start
 from viscogrow.fem.fields import FieldWriter
 from viscogrow.fem.measure import sample
 from viscogrow.fem.problem import FEMProblem
@@ -420,7 +420,7 @@ def continue_pore_fem(params: PoreFEMParameters, branch: list[PoreSolution],
         reduced_at[tau] = reduced  # a midpoint's, for the fallback start
         try:
             result = solve_pore_fem(step, reduced, comm, mesh, start)
-        except FEMDivergence as error:
+        except (FEMDivergence, NotAConformation) as error:
             raise StepFailed(f"g tau = {reduced.parameters.gtau:g}: {error}") from None
         return {**result, "weissenberg": reduced.parameters.gtau, "reduced": reduced}
 
