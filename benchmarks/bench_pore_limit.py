@@ -32,6 +32,7 @@ branch ends, and so whether the end moves with the mesh (numerical) or stays (ph
 """
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 from dataclasses import replace
@@ -41,6 +42,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
+from viscogrow.continuation import PREDICTORS
 from viscogrow.fem import FEMDivergence
 from viscogrow.scenes.porous.cell import GrainCellParameters, Packing
 from viscogrow.scenes.porous.grain_cell import GrainCellDivergence, solve_grain_cell
@@ -93,13 +95,15 @@ def main(quick: bool):
                       f"{seconds:>10.1f}", flush=True)
 
 
-def grain_cell_end(cell: dict, grain_mesh_size: float, formulation: str, **options):
-    """(end of the branch in g tau, wall time) of the cell continued towards g tau = 1;
-    ``options`` go to :class:`GrainCellParameters` (solvent, DEVSS-G)."""
+def grain_cell_end(cell: dict, grain_mesh_size: float, formulation: str,
+                   predictor: str = "secant", **options):
+    """(end of the branch in g tau, wall time) of the cell continued towards g tau = 1,
+    each tau's Newton iteration started by ``predictor``; ``options`` go to
+    :class:`GrainCellParameters` (solvent, DEVSS-G)."""
     params = GrainCellParameters(half_width=1.0, growth_rate=1.0, relaxation_time=1.0,
                                  mesh_size=0.25, grain_mesh_size=grain_mesh_size,
                                  continuation_step=0.025, stress_formulation=formulation,
-                                 continuation_predictor=PREDICTOR, **cell, **options)
+                                 continuation_predictor=predictor, **cell, **options)
     begin = time.perf_counter()
     try:
         solve_grain_cell(params)
@@ -109,14 +113,14 @@ def grain_cell_end(cell: dict, grain_mesh_size: float, formulation: str, **optio
     return end, time.perf_counter() - begin
 
 
-def grain_table(quick: bool):
+def grain_table(quick: bool, predictor: str):
     print("\ngrain cells, g = 1, no-slip: end of the continuation in g tau, drag on grain 0")
     print(f"{'cell':<14}{'formulation':<18}{'h_grain':>9}{'end g tau':>11}{'drag':>10}"
           f"{'at g tau':>10}{'wall [s]':>10}")
     for name, (cell, grain_mesh_size, drag_gtau) in GRAIN_CELLS.items():
         for formulation in ("stress", "log_conformation"):
             for size in (grain_mesh_size,) if quick else (grain_mesh_size, grain_mesh_size / 2):
-                end, seconds = grain_cell_end(cell, size, formulation)
+                end, seconds = grain_cell_end(cell, size, formulation, predictor)
                 drag = solve_grain_cell(GrainCellParameters(
                     half_width=1.0, growth_rate=1.0, relaxation_time=drag_gtau, mesh_size=0.25,
                     grain_mesh_size=size, continuation_step=0.025,
@@ -125,7 +129,7 @@ def grain_table(quick: bool):
                       f"{drag_gtau:>10.3g}{seconds:>10.1f}", flush=True)
 
 
-def reach_table(cells, methods):
+def reach_table(cells, methods, predictor: str):
     print("\ngrain cells, g = 1, no-slip, DG stresses: end of the continuation in g tau")
     print("| cell | beta | method | " + " | ".join(f"h_grain {h:g}" for h in REACH_MESHES)
           + " | wall [s] |")
@@ -136,7 +140,8 @@ def reach_table(cells, methods):
             for method in methods:
                 ends, wall = [], 0.0
                 for size in REACH_MESHES:
-                    end, seconds = grain_cell_end(cell, size, "stress", **REACH_METHODS[method],
+                    end, seconds = grain_cell_end(cell, size, "stress", predictor,
+                                                  **REACH_METHODS[method],
                                                   viscosity=1 - beta, solvent_viscosity=beta)
                     ends.append(end)
                     wall += seconds
@@ -144,17 +149,26 @@ def reach_table(cells, methods):
                       + " | ".join(f"{end:.4f}" for end in ends) + f" | {wall:.0f} |", flush=True)
 
 
-PREDICTOR = sys.argv[sys.argv.index("--predictor") + 1] if "--predictor" in sys.argv else "secant"
 REACH_MESHES = (0.05, 0.025, 0.0125)
 REACH_METHODS = {"stress": {}, "DEVSS-G": {"devss": True}, "grad-div=3": {"grad_div": 3.0},
                  "grad-div=10": {"grad_div": 10.0}}
 
 if __name__ == "__main__":
-    if "--reach" in sys.argv[1:]:  # optionally followed by cells' and methods' names
-        named = sys.argv[sys.argv.index("--reach") + 1:]
-        reach_table([arg for arg in named if arg in GRAIN_CELLS] or list(GRAIN_CELLS),
-                    [arg for arg in named if arg in REACH_METHODS] or list(REACH_METHODS))
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="the coarser meshes only")
+    parser.add_argument("--reach", nargs="*", metavar="NAME",
+                        help=f"the reach table, optionally of these cells {list(GRAIN_CELLS)} "
+                             f"and methods {list(REACH_METHODS)} (default: all)")
+    parser.add_argument("--predictor", choices=PREDICTORS, default="secant",
+                        help="the grain cells' Newton start at each tau (viscogrow.fem.steady)")
+    args = parser.parse_args()
+    if args.reach is not None:
+        unknown = [name for name in args.reach if name not in GRAIN_CELLS and name not in REACH_METHODS]
+        if unknown:
+            parser.error(f"--reach: unknown cells or methods {unknown}")
+        reach_table([name for name in args.reach if name in GRAIN_CELLS] or list(GRAIN_CELLS),
+                    [name for name in args.reach if name in REACH_METHODS] or list(REACH_METHODS),
+                    args.predictor)
     else:
-        quick = "--quick" in sys.argv[1:]
-        main(quick)
-        grain_table(quick)
+        main(args.quick)
+        grain_table(args.quick, args.predictor)

@@ -63,11 +63,7 @@ def state_arrays(result: FEMResult | SteadyState) -> list[np.ndarray]:
 def restored_state(problem: FEMProblem, arrays: list[np.ndarray]) -> SteadyState:
     """The :func:`state_arrays` of a state of ``problem``'s mesh and spaces as fields again
     (the same mesh and ranks: the spaces are built as the solver builds them)."""
-    functions = []
-    for space, values in zip(field_spaces(problem), arrays):
-        function = fem.Function(space)
-        function.x.array[:] = values
-        functions.append(function)
+    functions = [_function(space, values) for space, values in zip(field_spaces(problem), arrays)]
     return SteadyState(functions[0], functions[1], functions[2:])
 
 
@@ -102,17 +98,17 @@ def predicted_start(points: list[BranchPoint], tau: float, stress_formulation: s
     ratio = (tau - last.parameter) / (last.parameter - before.parameter)
     now, then = last.solution.stresses[0], before.solution.stresses[0]
     if stress_formulation == "stress":
-        stress = _extrapolated(now.x.array, then.x.array, ratio, now.function_space)
+        stress = _function(now.function_space, _extrapolated(now.x.array, then.x.array, ratio))
     elif viscosity is not None and before.parameter > 0:  # tau = 0 has no conformation
         psi = _extrapolated(log_conformation_values(now.x.array, viscosity / last.parameter),
                             log_conformation_values(then.x.array, viscosity / before.parameter),
                             ratio)
         values = stress_values(psi, viscosity / tau)
         if _round_trips(values, viscosity / tau, now.function_space.mesh.comm):
-            stress = fem.Function(now.function_space)
-            stress.x.array[:] = values
-    return (_extrapolated(velocity.x.array, before.solution.velocity.x.array, ratio,
-                          velocity.function_space), stress)
+            stress = _function(now.function_space, values)
+    return (_function(velocity.function_space,
+                      _extrapolated(velocity.x.array, before.solution.velocity.x.array, ratio)),
+            stress)
 
 
 def _round_trips(stress: np.ndarray, modulus: float, comm) -> bool:
@@ -126,11 +122,12 @@ def _round_trips(stress: np.ndarray, modulus: float, comm) -> bool:
     return True
 
 
-def _extrapolated(now: np.ndarray, then: np.ndarray, ratio: float, space=None):
-    """now + ratio (now - then), dof by dof; a Function of ``space`` if given."""
-    values = (1 + ratio) * now - ratio * then
-    if space is None:
-        return values
+def _extrapolated(now: np.ndarray, then: np.ndarray, ratio: float) -> np.ndarray:
+    """now + ratio (now - then), dof by dof."""
+    return (1 + ratio) * now - ratio * then
+
+
+def _function(space, values: np.ndarray) -> fem.Function:
     function = fem.Function(space)
     function.x.array[:] = values
     return function
