@@ -72,22 +72,14 @@ def test_a_killed_run_keeps_the_branch_so_far_and_resumes(tmp_path):
     with the bound of the first test (this mesh: measured -0.40 % and -0.39 %).
     ``--resume`` continues from the checkpoint of the last converged Wi (not from 0) and
     ends at the uninterrupted run's K and wake stress: the same Newton iterations from
-    the same state, so to round-off (bound 1e-10), and removes its checkpoint.
-    The run compiles forms as it goes, and a compile killed half-way leaves FFCx's cache
-    entry unfinished (later compiles of that form wait for it and time out), so the
-    killed run works on a copy of the cache."""
-    import os
-    import shutil
+    the same state, so to round-off (bound 1e-10), and removes its checkpoint. The killed
+    run works on a copy of the JIT cache (:func:`test_results.cache_copy_env`)."""
     import subprocess
     import sys
-    from pathlib import Path
 
-    from test_results import ENV, kill_mid_sweep
+    from test_results import cache_copy_env, kill_mid_sweep
 
-    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "fenics"
-    if cache.is_dir():
-        shutil.copytree(cache, tmp_path / "cache" / "fenics")
-    env = {**ENV, "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    env = cache_copy_env(tmp_path)
     out = tmp_path / "killed"
     command = [sys.executable, "-m", "viscogrow", "run", "cylinder-benchmark", "--out", str(out),
                *CHEAP_MESH, "--set", "material.tau=0.3"]

@@ -24,9 +24,10 @@ eigenvalues fall below round-off beside 1, so that I + S/mu is not, the last sta
 start serves); from one state (or without eta) it is that state's conformation
 (:func:`viscogrow.fem.conformation.continuation_start`).
 
-A long continuation can be resumed: :func:`state_arrays` of the last converged states
-go into a checkpoint, :func:`restored_state` makes them fields again, and ``start``
-continues from there as the uninterrupted continuation would.
+A long continuation can be resumed (:class:`BranchCheckpoint`): :func:`state_arrays`
+of the last two converged states (the next secant start needs both) go into a
+checkpoint, :func:`restored_state` makes them fields again, and ``start`` continues from
+there as the uninterrupted continuation would.
 """
 from __future__ import annotations
 
@@ -38,6 +39,8 @@ from dolfinx import fem
 
 from viscogrow.continuation import PREDICTORS, Branch, BranchPoint, StepFailed, continue_branch
 from viscogrow.expressions import Expression
+from viscogrow.fem.checkpoint import (has_checkpoint, read_checkpoint, remove_checkpoint,
+                                      write_checkpoint)
 from viscogrow.fem.conformation import (NotAConformation, collective_log_conformation_values,
                                         continuation_start, log_conformation_values,
                                         stress_values)
@@ -65,6 +68,34 @@ def restored_state(problem: FEMProblem, arrays: list[np.ndarray]) -> SteadyState
     (the same mesh and ranks: the spaces are built as the solver builds them)."""
     functions = [_function(space, values) for space, values in zip(field_spaces(problem), arrays)]
     return SteadyState(functions[0], functions[1], functions[2:])
+
+
+class BranchCheckpoint:
+    """A continuation's checkpoint at ``path`` (a stem, :mod:`viscogrow.fem.checkpoint`):
+    the last two converged states and the caller's ``record`` of the branch so far (any
+    picklable measurement), written after each converged tau and read back as the
+    ``start`` of :func:`continue_in_relaxation_time` (the same mesh and ranks)."""
+
+    def __init__(self, path: str, comm):
+        self.path, self.comm = path, comm
+
+    def save(self, branch: Branch, record: Any) -> None:
+        write_checkpoint(self.path, self.comm, {
+            "states": [(p.parameter, state_arrays(p.solution)) for p in branch.points[-2:]],
+            "record": record})
+
+    def resumed(self, problem_at: Callable[[float], FEMProblem]) -> tuple[list, Any] | None:
+        """(start, record) saved, None if there is no checkpoint on every rank; the states
+        are restored in the spaces of ``problem_at(tau)``."""
+        if not has_checkpoint(self.path, self.comm):
+            return None
+        saved = read_checkpoint(self.path, self.comm)
+        return ([(tau, restored_state(problem_at(tau), arrays)) for tau, arrays in saved["states"]],
+                saved["record"])
+
+    def remove(self) -> None:
+        """Drop it: a branch that ended is a result, and resuming would end it again."""
+        remove_checkpoint(self.path, self.comm)
 
 
 def steady_problem(mesh, facet_tags, names, conditions: dict, *, viscosity: float,

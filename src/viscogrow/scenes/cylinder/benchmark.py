@@ -39,10 +39,7 @@ from mpi4py import MPI
 
 from viscogrow.fem.boundary import Frictionless, Inflow, NoSlip, Traction
 from viscogrow.fem.measure import boundary_force, cauchy_stress, sample
-from viscogrow.fem.checkpoint import (has_checkpoint, read_checkpoint, remove_checkpoint,
-                                      write_checkpoint)
-from viscogrow.fem.steady import (continue_in_relaxation_time, restored_state, state_arrays,
-                                  steady_problem)
+from viscogrow.fem.steady import BranchCheckpoint, continue_in_relaxation_time, steady_problem
 from viscogrow.geometry.cylinder import confined_cylinder_mesh
 from viscogrow.material import growth_time_scale
 
@@ -181,11 +178,12 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
         progress(params.weissenberg_of(tau) / max(params.weissenberg, 1e-300))
         return cylinder_problem(params, mesh, facet_tags, names, tau, start)
 
-    if checkpoint and resume and has_checkpoint(checkpoint, comm):
-        saved = read_checkpoint(checkpoint, comm)
-        resumed = [(tau, restored_state(cylinder_problem(params, mesh, facet_tags, names, tau),
-                                        arrays)) for tau, arrays in saved["states"]]
-        measured = replace(saved["branch"], last=resumed[-1][1],
+    store = checkpoint and BranchCheckpoint(checkpoint, comm)
+    saved = store and resume and store.resumed(
+        lambda tau: cylinder_problem(params, mesh, facet_tags, names, tau))
+    if saved:
+        resumed, record = saved
+        measured = replace(record, last=resumed[-1][1],
                            resumed_from=params.weissenberg_of(resumed[-1][0]))
 
     def measure(branch) -> None:
@@ -197,11 +195,8 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
         measured.wall_stress.append(sample(mesh, result.stresses[0], wall).reshape(len(wall), 3))
         measured.wake_stress.append(sample(mesh, result.stresses[0], wake).reshape(len(wake), 3))
         measured.dofs, measured.last = result.dofs, result
-        if checkpoint:
-            # the last two states: the next start is predicted from both
-            write_checkpoint(checkpoint, comm, {
-                "states": [(p.parameter, state_arrays(p.solution)) for p in branch.points[-2:]],
-                "branch": replace(measured, last=None)})
+        if store:
+            store.save(branch, replace(measured, last=None))
         on_point(measured)
 
     # halvings in a row would crawl towards the end in ever smaller steps: the end is
@@ -212,8 +207,8 @@ def solve_cylinder(params: CylinderParameters, comm: MPI.Comm = MPI.COMM_WORLD,
         min_step=params.relaxation_time(params.weissenberg_step) / 2**params.continuation_retries,
         on_point=measure, start=resumed, predictor=params.continuation_predictor,
         viscosity=params.polymer_viscosity)
-    if checkpoint:  # a branch that ended is a result: resuming would end it again
-        remove_checkpoint(checkpoint, comm)
+    if store:
+        store.remove()
     if not branch.complete:
         measured.failure = (
             f"the continuation in Wi ends at Wi = "

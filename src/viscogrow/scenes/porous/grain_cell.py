@@ -23,7 +23,10 @@ units (1/g, else tau, else 1), solved by Newton's method, continued in tau
 (:func:`viscogrow.fem.steady.continue_in_relaxation_time`) from the growing Stokes
 fluid (tau = 0, one linear solve) in increments of ``continuation_step`` in g tau
 (in tau when g = 0); after ``continuation_retries`` halvings in a row the branch ends
-at the last converged tau and :class:`GrainCellDivergence` carries it.
+at the last converged tau and :class:`GrainCellDivergence` carries it. Each converged
+tau is measured as it is reached (k_cell; the run records the branch into results.h5)
+and, from a study, its last two states go into a checkpoint that ``--resume`` continues
+from (:class:`viscogrow.fem.steady.BranchCheckpoint`).
 
 Where it ends, measured (no-slip, W = 1, v0 = 1, g = 1, h = 0.25 inside, 0.05 on the
 grains, the bundled studies): the single grain r = 0.3 at mid-length of l = 4 up to
@@ -88,6 +91,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Callable
 
 import numpy as np
 import ufl
@@ -96,7 +100,7 @@ from mpi4py import MPI
 from viscogrow.fem.boundary import Inflow, NoSlip, Traction, wall
 from viscogrow.fem.fields import FieldWriter
 from viscogrow.fem.measure import boundary_force, cauchy_stress
-from viscogrow.fem.steady import continue_in_relaxation_time, steady_problem
+from viscogrow.fem.steady import BranchCheckpoint, continue_in_relaxation_time, steady_problem
 from viscogrow.geometry.grains import grains_mesh
 from viscogrow.geometry.packing import porosity
 from viscogrow.reference import darcy_permeability
@@ -200,53 +204,84 @@ def grain_forces(mesh, facet_tags, names: dict[str, int], sigma) -> dict:
             for name, tag in names.items() if name.startswith("grain_")}
 
 
-def solve_grain_cell(params: GrainCellParameters, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
+def solve_grain_cell(params: GrainCellParameters, comm: MPI.Comm = MPI.COMM_WORLD,
+                     on_point: Callable[[dict], None] = lambda record: None,
+                     checkpoint: str | None = None, resume: bool = False) -> dict:
     """Steady cell at ``params.relaxation_time``, continued in tau (module docstring).
+
+    Each converged tau is measured as it is reached (``record``: its ``relaxation_time``,
+    ``k_cell`` and ``newton_iterations`` lists and ``dofs``) and ``on_point(record)``
+    called; with ``checkpoint`` (a path stem) the last two states and the record go
+    there first, and ``resume`` continues from such a checkpoint
+    (:class:`viscogrow.fem.steady.BranchCheckpoint`; the same mesh and ranks).
 
     Returns ``k_cell``, ``k_cell_stress``, ``k0`` (empty channel), ``k_ratio`` = k_cell/k0,
     ``porosity`` (geometric), ``grains`` (the disks), ``forces`` {grain_k: (drag, lift)},
     ``branch`` {``relaxation_time``, ``k_cell``} over the continuation, ``dofs``,
-    ``newton_iterations`` (summed over the continuation) and the Functions
-    ``velocity``, ``pressure``, ``stress`` for the caller's outputs. Raises
-    :class:`GrainCellDivergence` where the continuation ends."""
+    ``newton_iterations`` (summed over the continuation), ``resumed_from`` (the tau of
+    the checkpoint resumed, or None) and the Functions ``velocity``, ``pressure``,
+    ``stress`` for the caller's outputs. Raises :class:`GrainCellDivergence` where the
+    continuation ends."""
     disks = params.disks
     mesh, facet_tags, names = grains_mesh(params.half_width, params.length, disks,
                                           params.mesh_size, params.grain_mesh_size,
                                           params.grading_distance, comm=comm)
     bands = params.measuring_bands
+
+    def problem_at(tau, start=None):
+        return grain_cell_problem(replace(params, relaxation_time=tau), mesh, facet_tags,
+                                  names, start)
+
+    record = {"relaxation_time": [], "k_cell": [], "newton_iterations": [], "dofs": 0}
+    store = checkpoint and BranchCheckpoint(checkpoint, comm)
+    resumed, saved = [], store and resume and store.resumed(problem_at)
+    if saved:
+        resumed, record = saved
+
+    def measure(branch) -> None:
+        point = branch.points[-1]
+        record["relaxation_time"].append(point.parameter)
+        record["k_cell"].append(cell_permeability(params, mesh, point.solution, bands)["k_cell"])
+        record["newton_iterations"].append(
+            int(point.solution.diagnostics["newton_iterations"].sum()))
+        record["dofs"] = point.solution.dofs
+        if store:
+            store.save(branch, record)
+        on_point(record)
+
     continued = continue_in_relaxation_time(
-        lambda tau, start: grain_cell_problem(replace(params, relaxation_time=tau), mesh,
-                                              facet_tags, names, start),
-        continuation_times(params), params.stress_formulation, params.continuation_retries,
+        problem_at, continuation_times(params), params.stress_formulation,
+        params.continuation_retries, on_point=measure, start=resumed,
         predictor=params.continuation_predictor, viscosity=params.viscosity)
-    taus = continued.parameters
-    k_cells = [cell_permeability(params, mesh, result, bands)["k_cell"]
-               for result in continued.solutions]
+    if store:
+        store.remove()
+    branch = {key: np.array(record[key]) for key in ("relaxation_time", "k_cell")}
     if not continued.complete:
-        done = taus[-1] if taus else 0.0
+        done = continued.parameters[-1] if continued.points else 0.0
         grain_weissenberg = max(params.grain_weissenberg_numbers(done), default=0.0)
         raise GrainCellDivergence(
             f"the continuation in tau ends at tau = {done:.4g} (g tau = "
             f"{params.growth_rate * done:.4g}, grain Weissenberg number tau U/r up to "
             f"{grain_weissenberg:.3g}): Newton failed at tau = {continued.failed_at:.4g} "
-            f"({continued.failure})",
-            {"relaxation_time": np.array(taus), "k_cell": np.array(k_cells)}, grain_weissenberg)
+            f"({continued.failure})", branch, grain_weissenberg)
     result = continued.solutions[-1]
     permeabilities = cell_permeability(params, mesh, result, bands)
-    iterations = sum(int(r.diagnostics["newton_iterations"].sum()) for r in continued.solutions)
     k0 = darcy_permeability(params.half_width, params.total_viscosity, params.slip)
     return {
-        **permeabilities, "k0": k0, "k_ratio": k_cells[-1] / k0,
+        **permeabilities, "k0": k0, "k_ratio": permeabilities["k_cell"] / k0,
         "porosity": porosity(params.half_width, params.length, disks), "grains": disks,
         "forces": grain_forces(mesh, facet_tags, names, _cauchy_stress(params, result)),
-        "branch": {"relaxation_time": np.array(taus), "k_cell": np.array(k_cells)},
-        "dofs": result.dofs, "newton_iterations": iterations,
+        "branch": branch, "dofs": record["dofs"],
+        "newton_iterations": sum(record["newton_iterations"]),
+        "resumed_from": resumed[-1][0] if resumed else None,
         "velocity": result.velocity, "pressure": result.pressure, "stress": result.stresses[0],
     }
 
 
 def run_grain_cell(config, context: RunContext) -> RunResult:
-    """The grain cell by the FEM, continued in tau: k_cell and the force on each grain."""
+    """The grain cell by the FEM, continued in tau: k_cell and the force on each grain.
+    The branch is recorded as each tau converges (a killed run keeps it in results.h5),
+    and ``--resume`` continues from the last two converged states."""
 
     parameters = grain_cell_parameters(config)
     g = parameters.growth_rate
@@ -258,8 +293,14 @@ def run_grain_cell(config, context: RunContext) -> RunResult:
         return {"branch": {"weissenberg": g * branch["relaxation_time"],
                            "k_ratio": branch["k_cell"] / summary["k0"]}}
 
+    def record(branch):
+        arrays = {key: np.array(branch[key]) for key in ("relaxation_time", "k_cell")}
+        context.record(RunResult(summary=dict(summary), groups=branch_group(arrays)))
+
     try:
-        result = solve_grain_cell(parameters, context.comm or MPI.COMM_WORLD)
+        result = solve_grain_cell(parameters, context.comm or MPI.COMM_WORLD, record,
+                                  str(context.folder / f"{context.name}_checkpoint"),
+                                  context.resume)
     except GrainCellDivergence as error:  # stiff stress layers at the grains
         taus = error.branch["relaxation_time"]
         summary["end_of_branch"] = g * float(taus[-1]) if len(taus) else 0.0
@@ -275,6 +316,8 @@ def run_grain_cell(config, context: RunContext) -> RunResult:
                     "porosity": result["porosity"],
                     "largest_grain_weissenberg": float(weissenberg.max(initial=0.0)),
                     "dofs": result["dofs"], "newton_iterations": result["newton_iterations"]})
+    if result["resumed_from"] is not None:
+        summary["resumed_from_weissenberg"] = g * result["resumed_from"]
     for k in range(len(x)):
         summary.update({f"drag_grain_{k}": drag[k], f"lift_grain_{k}": lift[k]})
     groups = {"grains": {"x": x, "y": y, "r": r, "drag": drag, "lift": lift,
