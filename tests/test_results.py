@@ -2,10 +2,12 @@
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -71,6 +73,16 @@ def test_sweep_layout_and_overrides(cli, tmp_path):
 
 
 ENV = {**os.environ, **MPI_ENV, "PYTHONPATH": str(REPO / "src")}
+
+
+def cache_copy_env(folder) -> dict:
+    """ENV with a copy of FFCx's JIT cache in ``folder``, for a run to be killed: a run
+    compiles forms as it goes, and a compile killed half-way leaves its cache entry
+    unfinished (later compiles of that form wait for it and time out)."""
+    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "fenics"
+    if cache.is_dir():
+        shutil.copytree(cache, folder / "cache" / "fenics")
+    return {**ENV, "XDG_CACHE_HOME": str(folder / "cache")}
 
 
 def kill_mid_sweep(command: list[str], out, finished_runs: int, timeout: float = 120,
@@ -150,6 +162,31 @@ def test_sigkill_then_resume_keeps_finished_runs(tmp_path):
         for name in ref["summary"]:
             np.testing.assert_allclose(h5["summary"][name][()], ref["summary"][name][()],
                                        rtol=1e-12, err_msg=name)
+
+
+def test_an_unfinished_jit_entry_is_one_line_not_a_traceback(tmp_path):
+    """A form compile killed half-way leaves FFCx's cache entry without its .c.cached
+    marker; a later run compiling that form waits for the marker (10 s) and gives up.
+    That is reported in one line naming the entry and what to do, exit 1, no traceback.
+    Made here on a copy of the cache: the one-step FEM channel run once, then every
+    marker removed."""
+    env = cache_copy_env(tmp_path)
+    command = [sys.executable, "-m", "viscogrow", "run", "channel-fem", "--set",
+               "sweep={growth.rate: [0.5]}", "--set", "time.end=0.05", "--out"]
+    first = subprocess.run(command + [str(tmp_path / "first")], env=env, capture_output=True,
+                           text=True)
+    assert first.returncode == 0, first.stderr
+    markers = list((tmp_path / "cache" / "fenics").glob("libffcx_*.c.cached"))
+    assert markers
+    for marker in markers:
+        marker.unlink()
+    second = subprocess.run(command + [str(tmp_path / "second")], env=env, capture_output=True,
+                            text=True)
+    assert second.returncode == 1 and "Traceback" not in second.stderr, second.stderr
+    last = second.stderr.strip().splitlines()[-1]
+    assert last.startswith("viscogrow: error: a form's JIT compilation waited for an "
+                           "unfinished entry of FFCx's cache"), last
+    assert f"remove {tmp_path / 'cache' / 'fenics'}/libffcx_" in last
 
 
 def test_resume_refuses_a_changed_study(cli, tmp_path):

@@ -12,6 +12,7 @@ Bad input (config, options, output folder) prints one line and exits with 2.
 from __future__ import annotations
 
 import argparse
+import re
 import signal
 import sys
 from importlib import resources
@@ -23,6 +24,7 @@ from .study import load_study
 
 DEFAULT_STUDY = "channel"
 EXIT_BAD_INPUT = 2
+EXIT_FAILED = 1
 
 
 class _Parser(argparse.ArgumentParser):
@@ -155,7 +157,31 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as err:
         print(f"viscogrow: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except (TimeoutError, RuntimeError) as err:
+        message = _unfinished_jit_entry(err)
+        if message is None:
+            raise
+        if message:  # under MPI the other ranks only learn that rank 0 failed
+            print(f"viscogrow: error: {message}", file=sys.stderr)
+        return EXIT_FAILED
     return 0
+
+
+def _unfinished_jit_entry(error: Exception) -> str | None:
+    """The one-line report of a form compile that waited for FFCx's cache entry of a
+    compile killed earlier (its .c without the .c.cached marker: FFCx waits for the
+    marker, then gives up), "" where the error only says that rank 0 failed so, None for
+    any other error."""
+    text = str(error)
+    if "Compilation failed on root node" in text:
+        return ""
+    if "JIT compilation timed out" not in text:
+        return None
+    entry = re.search(r"remove (\S+?)\.c\b", text)
+    where = f"{entry.group(1)}.*" if entry else "the entry in ~/.cache/fenics"
+    return (f"a form's JIT compilation waited for an unfinished entry of FFCx's cache, most "
+            f"likely left by a compile killed earlier: remove {where} and run again "
+            f"(--resume keeps the finished runs)")
 
 
 if __name__ == "__main__":
