@@ -73,20 +73,12 @@ def test_a_killed_run_keeps_the_branch_so_far_and_resumes(tmp_path):
     ``--resume`` continues from the checkpoint of the last converged Wi (not from 0) and
     ends at the uninterrupted run's K and wake stress: the same Newton iterations from
     the same state, so to round-off (bound 1e-10), and removes its checkpoint. The killed
-    run works on a copy of the JIT cache (:func:`test_results.cache_copy_env`)."""
-    import subprocess
-    import sys
+    run works on a copy of the JIT cache (:func:`conftest.cache_copy_env`)."""
+    from conftest import cache_copy_env, kill_resume_and_rerun, recorded
 
-    from test_results import cache_copy_env, kill_mid_sweep
+    out, reference = tmp_path / "killed", tmp_path / "reference"
 
-    env = cache_copy_env(tmp_path)
-    out = tmp_path / "killed"
-    command = [sys.executable, "-m", "viscogrow", "run", "cylinder-benchmark", "--out", str(out),
-               *CHEAP_MESH, "--set", "material.tau=0.3"]
-    kill_mid_sweep(command, out, 2, timeout=300, env=env,
-                   count=lambda h5: len(h5.get("summary/weissenberg", [])))
-    with h5py.File(out / "results.h5", "r") as h5:
-        assert h5.attrs["status"] == "incomplete"
+    def check_killed(h5):
         weissenberg = h5["summary/weissenberg"][()]
         assert 2 <= len(weissenberg) < 4
         np.testing.assert_allclose(weissenberg, 0.1 * np.arange(len(weissenberg)), atol=1e-12)
@@ -95,20 +87,18 @@ def test_a_killed_run_keeps_the_branch_so_far_and_resumes(tmp_path):
         for k in (0, 1):
             assert abs(drag[k] / CONFINED_CYLINDER_DRAG[round(weissenberg[k], 6)] - 1) < 6e-3, drag
         assert h5["wall/S_xx"].shape[0] == h5["wake/S_xx"].shape[0] == len(weissenberg)
-    resumed = subprocess.run(command + ["--resume"], env=env, capture_output=True, text=True)
-    assert resumed.returncode == 0, resumed.stderr
-    reference = run_cli("run", "cylinder-benchmark", "--out", str(tmp_path / "reference"),
-                        *CHEAP_MESH, "--set", "material.tau=0.3")
-    assert reference.returncode == 0, reference.stderr
-    with h5py.File(out / "results.h5", "r") as a, \
-            h5py.File(tmp_path / "reference" / "results.h5", "r") as b:
+
+    kill_resume_and_rerun("cylinder-benchmark", out, reference, cache_copy_env(tmp_path),
+                          options=[*CHEAP_MESH, "--set", "material.tau=0.3"],
+                          ready=recorded(out, lambda h5: len(h5.get("summary/weissenberg", [])), 2),
+                          check_killed=check_killed)
+    with h5py.File(out / "results.h5", "r") as a, h5py.File(reference / "results.h5", "r") as b:
         assert a.attrs["status"] == "complete"
         assert a["summary/resumed_from_weissenberg"][()] >= 0.1 - 1e-12
         np.testing.assert_allclose(a["summary/weissenberg"][()], b["summary/weissenberg"][()])
         np.testing.assert_allclose(a["summary/drag_coefficient"][()],
                                    b["summary/drag_coefficient"][()], rtol=1e-10)
         np.testing.assert_allclose(a["wake/S_xx"][()], b["wake/S_xx"][()], rtol=1e-10, atol=1e-12)
-    assert not list(out.glob("run_checkpoint*"))
 
 
 @pytest.mark.mpi

@@ -137,38 +137,31 @@ def test_a_killed_grain_cell_keeps_its_branch_and_resumes(tmp_path):
     continues from the checkpoint of the last converged step and ends at the
     uninterrupted run's branch and drag: the same Newton iterations from the same states,
     so to round-off (bound 1e-10), and removes its checkpoint."""
-    import subprocess
-    import sys
+    from conftest import cache_copy_env, kill_resume_and_rerun, recorded
 
-    from test_results import cache_copy_env, kill_mid_sweep
+    out, reference, killed = tmp_path / "killed", tmp_path / "reference", {}
 
-    env, out = cache_copy_env(tmp_path), tmp_path / "killed"
-    options = ["--set", "sweep={material.tau: [0.1]}", "--set", "porous.continuation_step=0.0125"]
-    command = [sys.executable, "-m", "viscogrow", "run", "porous-grain", "--out", str(out),
-               *options]
-    kill_mid_sweep(command, out, 3, timeout=300, env=env,
-                   count=lambda h5: len(h5.get("runs/0/branch/weissenberg", [])))
-    with h5py.File(out / "results.h5", "r") as h5:
-        assert h5.attrs["status"] == "incomplete"
-        partial = h5["runs/0/branch/k_ratio"][()]
+    def check_killed(h5):
+        killed["k_ratio"] = h5["runs/0/branch/k_ratio"][()]
         steps = h5["runs/0/branch/weissenberg"][()]
-    assert 3 <= len(steps) < 9
-    np.testing.assert_allclose(steps, 0.0125 * np.arange(len(steps)), atol=1e-12)
-    resumed = subprocess.run(command + ["--resume"], env=env, capture_output=True, text=True)
-    assert resumed.returncode == 0, resumed.stderr
-    reference = run_cli("run", "porous-grain", "--out", str(tmp_path / "reference"), *options)
-    assert reference.returncode == 0, reference.stderr
-    with h5py.File(out / "results.h5", "r") as a, \
-            h5py.File(tmp_path / "reference" / "results.h5", "r") as b:
+        assert 3 <= len(steps) < 9
+        np.testing.assert_allclose(steps, 0.0125 * np.arange(len(steps)), atol=1e-12)
+
+    kill_resume_and_rerun(
+        "porous-grain", out, reference, cache_copy_env(tmp_path),
+        options=["--set", "sweep={material.tau: [0.1]}", "--set", "porous.continuation_step=0.0125"],
+        ready=recorded(out, lambda h5: len(h5.get("runs/0/branch/weissenberg", [])), 3),
+        check_killed=check_killed)
+    with h5py.File(out / "results.h5", "r") as a, h5py.File(reference / "results.h5", "r") as b:
         a, b = a["runs/0"], b["runs/0"]
         assert a.attrs["status"] == "complete"
         assert a["summary/resumed_from_weissenberg"][()] >= 0.025 - 1e-12
+        partial = killed["k_ratio"]
         np.testing.assert_allclose(partial, b["branch/k_ratio"][: len(partial)], rtol=1e-10)
         np.testing.assert_allclose(a["branch/weissenberg"][()], b["branch/weissenberg"][()])
         np.testing.assert_allclose(a["branch/k_ratio"][()], b["branch/k_ratio"][()], rtol=1e-10)
         assert a["summary/drag_grain_0"][()] == pytest.approx(b["summary/drag_grain_0"][()],
                                                               rel=1e-10)
-    assert not list(out.glob("run*_checkpoint*"))
 
 
 def test_grain_weissenberg_numbers_follow_the_mass_balance():

@@ -2,18 +2,14 @@
 from __future__ import annotations
 
 import os
-import shutil
-import signal
 import subprocess
 import sys
-import time
-from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
 
-from conftest import MPI_ENV, REPO
+from conftest import MPI_ENV, REPO, cache_copy_env, kill_when_ready, recorded
 
 CHANNEL = """scene: channel
 material: {mu: 1, tau: 1}
@@ -75,33 +71,10 @@ def test_sweep_layout_and_overrides(cli, tmp_path):
 ENV = {**os.environ, **MPI_ENV, "PYTHONPATH": str(REPO / "src")}
 
 
-def cache_copy_env(folder) -> dict:
-    """ENV with a copy of FFCx's JIT cache in ``folder``, for a run to be killed: a run
-    compiles forms as it goes, and a compile killed half-way leaves its cache entry
-    unfinished (later compiles of that form wait for it and time out)."""
-    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "fenics"
-    if cache.is_dir():
-        shutil.copytree(cache, folder / "cache" / "fenics")
-    return {**ENV, "XDG_CACHE_HOME": str(folder / "cache")}
-
-
-def kill_mid_sweep(command: list[str], out, finished_runs: int, timeout: float = 120,
-                   count=lambda h5: len(h5.get("runs", {})), env=ENV) -> None:
-    """Start the sweep, SIGKILL it once results.h5 holds ``finished_runs`` runs (or
-    ``count(h5)`` reaches it: e.g. the converged points of one run's branch)."""
-    process = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL)
-    deadline, finished = time.time() + timeout, 0
-    try:
-        while time.time() < deadline and finished < finished_runs:
-            time.sleep(0.2)
-            if (out / "results.h5").exists():
-                with h5py.File(out / "results.h5", "r") as h5:
-                    finished = count(h5)
-        assert process.poll() is None, "the sweep ended before it could be killed"
-    finally:
-        process.send_signal(signal.SIGKILL)
-        process.wait()
+def kill_mid_sweep(command: list[str], out, finished_runs: int, timeout: float = 120) -> None:
+    """Start the sweep, SIGKILL it once results.h5 holds ``finished_runs`` runs."""
+    kill_when_ready(command, ENV, recorded(out, lambda h5: len(h5.get("runs", {})), finished_runs),
+                    timeout)
 
 
 def test_killed_sweep_leaves_a_readable_incomplete_file(tmp_path):
