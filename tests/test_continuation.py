@@ -127,3 +127,50 @@ def test_a_psi_beyond_round_off_falls_back_to_the_last_conformation():
     _, start = predicted_start(points, 0.4, "log_conformation", "secant", viscosity=eta)
     np.testing.assert_allclose(values_of(start, space), stress_values(psi(0.3), eta / 0.4),
                                rtol=1e-12, atol=1e-12)
+
+
+def _cylinder_problems(taus):
+    from viscogrow.geometry.cylinder import confined_cylinder_mesh
+    from viscogrow.scenes.cylinder.benchmark import CylinderParameters, cylinder_problem
+
+    params = CylinderParameters(mesh_size=1.0, cylinder_mesh_size=0.4, wake_mesh_size=0.8)
+    mesh, tags, names = confined_cylinder_mesh(
+        params.radius, params.half_width, params.upstream, params.downstream,
+        params.mesh_size, params.cylinder_mesh_size, params.wake_mesh_size, params.wake_length)
+    return [cylinder_problem(params, mesh, tags, names, tau) for tau in taus]
+
+
+def _grain_problems(taus):
+    from dataclasses import replace
+
+    from viscogrow.geometry.grains import grains_mesh
+    from viscogrow.scenes.porous.cell import GrainCellParameters
+    from viscogrow.scenes.porous.grain_cell import grain_cell_problem
+
+    params = GrainCellParameters(growth_rate=1.0, mesh_size=0.5, grain_mesh_size=0.2)
+    mesh, tags, names = grains_mesh(params.half_width, params.length, params.disks,
+                                    params.mesh_size, params.grain_mesh_size)
+    return [grain_cell_problem(replace(params, relaxation_time=tau), mesh, tags, names)
+            for tau in taus]
+
+
+@pytest.mark.parametrize("problems", [_cylinder_problems, _grain_problems],
+                         ids=["cylinder", "grain cell"])
+def test_a_relaxation_time_never_seen_compiles_no_new_form(problems):
+    """tau enters the steady forms as a Constant, the inlet's entering stress
+    (2 tau eta gamma^2) too, so a continuation's every step reuses one compiled form:
+    the forms at a tau never used before add no entry to FFCx's cache. (They added two
+    per new tau, about 2 s each on the cylinder's cheap mesh, while the entering stress
+    held tau as a number.)"""
+    import os
+    from pathlib import Path
+
+    from viscogrow.fem.stepping import TimeStepper
+
+    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "fenics"
+    fresh = 0.1 + np.random.default_rng().random()  # a tau no earlier run has compiled
+    first, second = problems([0.1, fresh])
+    TimeStepper(first)
+    entries = set(cache.glob("libffcx_*"))
+    TimeStepper(second)
+    assert set(cache.glob("libffcx_*")) == entries

@@ -34,8 +34,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 import ufl
+from dolfinx import fem
 from dolfinx import mesh as dolfinx_mesh
 from mpi4py import MPI
+from petsc4py import PETSc
 
 from viscogrow.fem.boundary import Frictionless, Inflow, NoSlip, Traction
 from viscogrow.fem.measure import boundary_force, cauchy_stress, sample
@@ -85,8 +87,9 @@ class CylinderParameters:
         return [self.weissenberg * k / count for k in range(count + 1)] if count else [0.0]
 
 
-def inflow_state(params: CylinderParameters, relaxation_time: float, x):
-    """(v, S) of the developed Oldroyd-B Poiseuille flow (module docstring), UFL of x."""
+def inflow_state(params: CylinderParameters, relaxation_time, x):
+    """(v, S) of the developed Oldroyd-B Poiseuille flow (module docstring), UFL of x;
+    ``relaxation_time`` a number or a ``fem.Constant``."""
     H, U, eta = params.half_width, params.mean_velocity, params.polymer_viscosity
     shear_rate = -3 * U * x[1] / H**2
     velocity = ufl.as_vector([1.5 * U * (1 - x[1]**2 / H**2), 0.0])
@@ -97,8 +100,10 @@ def inflow_state(params: CylinderParameters, relaxation_time: float, x):
 def cylinder_problem(params: CylinderParameters, mesh, facet_tags, names, relaxation_time,
                      start=None):
     """The steady problem at tau; ``start`` = (velocity, stress) is Newton's first guess."""
-    inlet = Inflow(velocity=lambda x, t: inflow_state(params, relaxation_time, x)[0],
-                   stress=lambda x, t, i: inflow_state(params, relaxation_time, x)[1])
+    # tau as a Constant in the entering stress: one compiled form serves every Wi
+    tau = fem.Constant(mesh, PETSc.ScalarType(relaxation_time))
+    inlet = Inflow(velocity=lambda x, t: inflow_state(params, tau, x)[0],
+                   stress=lambda x, t, i: inflow_state(params, tau, x)[1])
     conditions = {"inlet": inlet, "outlet": Traction(), "wall": NoSlip(), "axis": Frictionless(),
                   "cylinder": NoSlip()}
     velocity, stress = start if start is not None else (None, None)

@@ -95,7 +95,9 @@ from typing import Callable
 
 import numpy as np
 import ufl
+from dolfinx import fem
 from mpi4py import MPI
+from petsc4py import PETSc
 
 from viscogrow.fem.boundary import Inflow, NoSlip, Traction, wall
 from viscogrow.fem.fields import FieldWriter
@@ -122,11 +124,12 @@ class GrainCellDivergence(RuntimeError):
         self.grain_weissenberg = grain_weissenberg
 
 
-def inflow_state(params: GrainCellParameters, x):
+def inflow_state(params: GrainCellParameters, x, relaxation_time=None):
     """(v, S) of the developed non-growing Oldroyd-B Poiseuille flow of mean v0
-    (module docstring; S the polymer stress), as UFL of the spatial coordinate x."""
-    W, eta, tau, v0 = params.half_width, params.viscosity, params.relaxation_time, \
-        params.mean_inflow
+    (module docstring; S the polymer stress), as UFL of the spatial coordinate x;
+    ``relaxation_time`` (default params') may be a ``fem.Constant``."""
+    W, eta, v0 = params.half_width, params.viscosity, params.mean_inflow
+    tau = params.relaxation_time if relaxation_time is None else relaxation_time
     slip_length = 0.0 if math.isinf(params.slip) else 2 * W * params.total_viscosity / params.slip
     scale = v0 / (2 * W**2 / 3 + slip_length)
     v_y = scale * (W**2 - x[0]**2 + slip_length)
@@ -141,8 +144,10 @@ def grain_cell_problem(params: GrainCellParameters, mesh, facet_tags, names,
                        start=None):
     """The steady FEMProblem of the cell on its mesh; ``start`` = (velocity, stress)
     Functions on that mesh are Newton's first guess (default: zero)."""
+    # tau as a Constant in the entering stress: one compiled form serves every tau
+    tau = fem.Constant(mesh, PETSc.ScalarType(params.relaxation_time))
     inlet = Inflow(velocity=lambda x, t: inflow_state(params, x)[0],
-                   stress=lambda x, t, i: inflow_state(params, x)[1])
+                   stress=lambda x, t, i: inflow_state(params, x, tau)[1])
     conditions = {"walls": wall(params.slip), "inlet": inlet, "outlet": Traction()}
     conditions.update({name: NoSlip() for name in names if name.startswith("grain_")})
     velocity, stress = start if start is not None else (None, None)
