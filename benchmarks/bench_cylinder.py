@@ -8,7 +8,7 @@ published values, the end of each branch and its cost. One command:
     # either: [--predictor previous] (Newton's start at each Wi; default secant)
 
 Each mesh of :data:`MESHES` (channel / cylinder / wake element sizes, and on the
-finest the size within 3R of the cylinder) is continued from Wi = 0 in steps
+two finest the size within 3R of the cylinder) is continued from Wi = 0 in steps
 of 0.1 (scene ``cylinder``'s solver, :func:`viscogrow.scenes.cylinder.benchmark.solve_cylinder`)
 to ``--weissenberg`` or to where its branch ends. The table has one row per Wi and one
 column per mesh; below it, per mesh: dofs, the largest Wi reached, wall time and
@@ -42,7 +42,7 @@ from viscogrow.scenes.cylinder.benchmark import CylinderParameters, solve_cylind
 
 # element sizes (channel, cylinder, wake[, near: within 3R of the cylinder])
 MESHES = [(0.5, 0.1, 0.2), (0.25, 0.05, 0.1), (0.25, 0.025, 0.05), (0.125, 0.025, 0.05),
-          (0.125, 0.0125, 0.025, 0.0625)]
+          (0.125, 0.025, 0.05, 0.0625), (0.125, 0.0125, 0.025, 0.0625)]
 # (name, CylinderParameters options) of the stabilisation table
 METHODS = [
     ("DG stress", {"devss": False}),
