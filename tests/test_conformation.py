@@ -8,6 +8,7 @@ import pytest
 import ufl
 from dolfinx import fem
 from mpi4py import MPI
+from petsc4py import PETSc
 from scipy.linalg import expm
 
 from viscogrow.fem.conformation import (SERIES_BELOW, NotAConformation, exp_symmetric,
@@ -83,6 +84,8 @@ def test_a_start_with_no_conformation_fails_the_step_not_the_run():
     exact = channel_stationary_sigma_xx(1.0, material)
     assert exact == pytest.approx(-4 / 3)
     assert wall_stress(branch.solutions[-1])[-1] == pytest.approx(exact, rel=1e-6)
+    # the failed starts left no solver options in PETSc's global database (512 at most)
+    assert not [key for key in PETSc.Options().getAll() if key.startswith("viscogrow_")]
 
 
 @pytest.mark.parametrize("psi", SAMPLES.tolist())

@@ -170,7 +170,7 @@ def test_a_relaxation_time_never_seen_compiles_no_new_form(problems):
     cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "fenics"
     fresh = 0.1 + np.random.default_rng().random()  # a tau no earlier run has compiled
     first, second = problems([0.1, fresh])
-    TimeStepper(first)
+    TimeStepper(first).solver.destroy()  # its PETSc options out of the global database
     entries = set(cache.glob("libffcx_*"))
-    TimeStepper(second)
+    TimeStepper(second).solver.destroy()
     assert set(cache.glob("libffcx_*")) == entries

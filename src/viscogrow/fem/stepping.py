@@ -193,6 +193,9 @@ class TimeStepper:
         self.number_of_modes = len(problem.material.modes)
         W = self.W = solution_space(problem)
         self.w, self.w_old, self.w_older = fem.Function(W), fem.Function(W), fem.Function(W)
+        # first: a start that has no log-conformation fails before the solver holds
+        # PETSc objects and options that only run() frees
+        _assign_initial_state(problem, W, self.w)
         self.time = TimeLevel.create(mesh)
         self.motion = moving_mesh(problem, W)
         forms = growing_maxwell_forms(problem, self.w, self.w_old, self.w_older, self.time,
@@ -217,7 +220,6 @@ class TimeStepper:
         if not self.dirichlet.fixes_pressure:
             self.pressure_integral = fem.form(ufl.split(self.w)[PRESSURE] * ufl.dx)
             self.area_integral = fem.form(fem.Constant(mesh, 1.0) * ufl.dx(domain=mesh))
-        _assign_initial_state(problem, W, self.w)
         self.w_old.x.array[:] = self.w.x.array
         self.stress_levels = _StressLevels(W, self.number_of_modes)
         self.writer = (FieldWriter(problem.xdmf_path, mesh, self.number_of_modes)
