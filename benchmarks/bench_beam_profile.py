@@ -6,7 +6,8 @@ The study's phases as ``viscogrow run beam`` goes through them, in one process, 
 in CPU seconds (``time.process_time``, medians of ``--repeat``; imports once, in a fresh
 process): importing the CLI and what the beam needs, validating the study, the 16 solves
 (and within them the equilibrium solves of eq. q-balance: residual, Jacobian, linear solve),
-the results.h5 snapshot the runner writes after every run, the scene's figure and the
+the results.h5 snapshots the runner writes (at the start, after a run once
+``output.snapshot_interval`` has passed, at the end), the scene's figure and the
 sweep figure. Run it with ``PYTHONPATH=OTHER/src`` to profile another tree the same way.
 """
 
@@ -36,6 +37,7 @@ import matplotlib.pyplot
 imports = time.process_time() - start
 
 from viscogrow.beam import equilibrium
+from viscogrow.api import bundled_studies
 from viscogrow.outputs import ResultsFile
 from viscogrow.runner import headline_figure
 from viscogrow.runs import RunContext
@@ -56,10 +58,12 @@ equilibrium.Equilibrium.solve = timed_solve
 folder = Path(sys.argv[1])
 rows = {"imports (CLI, h5py, pyplot, the beam's solver)": imports}
 began = time.process_time()
-study = load_study(viscogrow.cli.bundled_configs()["beam"], [])
+study = load_study(bundled_studies()["beam"], [])
 rows["validating the study"] = time.process_time() - began
 results = ResultsFile(folder / "results.h5", {"scene": "beam"})
-runs, solving, writing = [], 0.0, 0.0
+began = time.process_time()
+results.write(sweep=True)
+runs, solving, writing = [], 0.0, time.process_time() - began
 for index, run in enumerate(study.runs):
     began = time.process_time()
     result = study.scene.run(run.config, study.model, RunContext(lambda f: None, None, folder))
@@ -67,12 +71,15 @@ for index, run in enumerate(study.runs):
     runs.append((run.swept, result))
     results.add(index, run.swept, result)
     began = time.process_time()
-    results.write(sweep=True)
+    results.write_if_due(study.config.output.snapshot_interval, sweep=True)
     writing += time.process_time() - began
+began = time.process_time()
+results.write("complete", sweep=True)
+writing += time.process_time() - began
 rows["16 solves"] = solving
 rows["  of which equilibrium solves"] = spent["equilibrium solves"]
 rows["  of which the time loop around them"] = solving - spent["equilibrium solves"]
-rows["results.h5 snapshot after each run"] = writing
+rows["results.h5 snapshots (start, every output.snapshot_interval, end)"] = writing
 began = time.process_time()
 study.scene.figures(study, runs, folder)
 rows["beam_fig1.png"] = time.process_time() - began

@@ -97,7 +97,11 @@ def kill_mid_sweep(command: list[str], out, finished_runs: int, timeout: float =
 def test_killed_sweep_leaves_a_readable_incomplete_file(tmp_path):
     """SIGKILL mid-sweep: results.h5 opens, says incomplete, keeps finished runs."""
     study = tmp_path / "long.yaml"
-    study.write_text(CHANNEL + "sweep: {growth.rate: {start: 0.05, stop: 0.95, num: 400}}\n")
+    study.write_text(
+        CHANNEL
+        + "output: {snapshot_interval: 0}\n"
+        + "sweep: {growth.rate: {start: 0.05, stop: 0.95, num: 400}}\n"
+    )
     out = tmp_path / "out"
     kill_mid_sweep(
         [sys.executable, "-m", "viscogrow", "run", str(study), "--out", str(out)], out, 3
@@ -110,6 +114,34 @@ def test_killed_sweep_leaves_a_readable_incomplete_file(tmp_path):
             assert runs[key].attrs["status"] == "complete"
             assert runs[key]["timeseries/sigma_xx"].shape == (4001,)
     assert (out / "config.yaml").exists()
+
+
+@pytest.mark.parametrize(("interval", "snapshots"), [(0.0, 2 + 6), (1.0e9, 2)])
+def test_snapshots_are_written_at_the_interval(tmp_path, monkeypatch, interval, snapshots):
+    """``output.snapshot_interval``: 0 snapshots after each of the 6 runs besides the one
+    at the start and the one at the end; an interval longer than the sweep, only those
+    two. Either way the final file holds every run."""
+    from viscogrow import api
+    from viscogrow.outputs import ResultsFile
+
+    written = []
+    write = ResultsFile.write
+    monkeypatch.setattr(
+        ResultsFile, "write", lambda self, *a, **k: written.append(1) or write(self, *a, **k)
+    )
+    study = api.load(
+        {
+            "scene": "channel",
+            "material": {"mu": 1, "tau": 1},
+            "time": {"end": 1},
+            "output": {"snapshot_interval": interval, "figures": False},
+            "sweep": {"growth.rate": [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]},
+        }
+    )
+    study.run(out=tmp_path / "out")
+    assert len(written) == snapshots
+    with h5py.File(tmp_path / "out" / "results.h5", "r") as h5:
+        assert h5.attrs["status"] == "complete" and len(h5["runs"]) == 6
 
 
 @pytest.mark.mpi
@@ -140,7 +172,11 @@ def test_sigkill_then_resume_keeps_finished_runs(tmp_path):
     """Kill a sweep, --resume it: the finished runs are kept (not recomputed) and the
     completed file equals an uninterrupted run."""
     study = tmp_path / "sweep.yaml"
-    study.write_text(CHANNEL + "sweep: {growth.rate: {start: 0.05, stop: 0.95, num: 24}}\n")
+    study.write_text(
+        CHANNEL
+        + "output: {snapshot_interval: 0}\n"
+        + "sweep: {growth.rate: {start: 0.05, stop: 0.95, num: 24}}\n"
+    )
     out = tmp_path / "out"
     command = [sys.executable, "-m", "viscogrow", "run", str(study), "--out", str(out)]
     kill_mid_sweep(command, out, 2)

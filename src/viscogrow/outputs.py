@@ -109,6 +109,7 @@ class ResultsFile:
         self.snapshot: set[int] = set()  # the runs in the last snapshot this object wrote
         self.snapshot_written = False  # this object wrote self.path (it may copy it)
         self.started = time.time()
+        self.written = time.monotonic()  # when the last snapshot was written
         self.attrs.setdefault("start_time", time.strftime("%Y-%m-%dT%H:%M:%S%z"))
         self.attrs["status"] = STATUS_INCOMPLETE
 
@@ -119,6 +120,13 @@ class ResultsFile:
     @property
     def ordered(self) -> list[tuple[dict, RunResult]]:
         return [self.runs[k] for k in sorted(self.runs)]
+
+    def write_if_due(self, interval: float, sweep: bool = False) -> None:
+        """An ``incomplete`` snapshot if ``interval`` seconds have passed since the last:
+        a sweep of runs shorter than a snapshot (the reduced models' take milliseconds)
+        is not made to spend its time writing snapshots."""
+        if time.monotonic() - self.written >= interval:
+            self.write(STATUS_INCOMPLETE, sweep=sweep)
 
     def write(self, status: str = STATUS_INCOMPLETE, sweep: bool = False) -> None:
         """Snapshot everything so far. ``sweep`` selects the /runs/<k> layout."""
@@ -164,6 +172,7 @@ class ResultsFile:
         self.snapshot = set(self.runs)
         self.changed.clear()
         self.snapshot_written = True
+        self.written = time.monotonic()
 
 
 def _read_run(group: h5py.Group, swept_keys: list[str]) -> RunResult:

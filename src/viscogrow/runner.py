@@ -6,7 +6,8 @@ module owns the folder and the order of events:
 1. resolve the output folder; refuse an existing ``results.h5`` unless
    ``overwrite`` (nothing is touched before this check passes);
 2. write ``config.yaml`` (the resolved study) and an ``incomplete`` snapshot;
-3. run each point of the sweep, snapshotting ``results.h5`` after each one (and
+3. run each point of the sweep, snapshotting ``results.h5`` after a run when
+   ``output.snapshot_interval`` seconds have passed since the last snapshot (and
    whenever a long run records its results so far, ``RunContext.record``);
 4. draw the figures and mark the file ``complete`` (or ``failed``).
 
@@ -328,7 +329,7 @@ def run_study(
                 progress(1.0)
             if rank == 0:
                 results.add(index, run.swept, result)
-                results.write(STATUS_INCOMPLETE, sweep=sweep)
+                results.write_if_due(study.config.output.snapshot_interval, sweep=sweep)
                 if failure:
                     failures.append(f"run {index} ({_label(run.swept) or 'single'}): {failure}")
         progress.close()

@@ -319,6 +319,9 @@ class OutputConfig(Section):
     """the results folder (--out overrides it); null: results/<scene>"""
     figures: bool = True
     """draw the scene's figures (PNG)"""
+    snapshot_interval: NonNegativeNumber = 1.0
+    """seconds between results.h5 snapshots while a sweep runs (0: after every run); a kill
+    loses at most the runs of the last interval"""
 
 
 class ConvergeConfig(Section):
