@@ -24,7 +24,11 @@ refinement) and mesh (64 x 2, 96 x 3 and 128 x 4 cells around x across, every se
 wavelength at least 4 cells), the three largest |c_n(T)|/|c_n(0)| and the selected n;
 R(T) beside the exact mean radius of a ring whose area grows e^{g t},
 sqrt(R0^2 + ((R0 + h)^2 - R0^2) e^{g T}). The runs share the ranks (one rank each).
-``--quick``: g tau = 1 on the coarse mesh only.
+``--quick``: g tau = 1 on the coarse mesh only. ``--rates``, ``--meshes`` (indices into
+MESHES, which goes on to 160 x 5 and 192 x 6) and ``--seeded`` choose other runs: at
+g tau = 10 the selected mode lies beyond n = 16,
+
+    .venv/bin/python benchmarks/bench_ring.py --rates 10 --meshes 2 3 4 --seeded 32
 """
 
 from __future__ import annotations
@@ -41,11 +45,11 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 CORE_RADIUS, THICKNESS, DRAG = 1.0, 0.3, 0.3
 CAPILLARY = 0.05  # gamma / (mu h), --capillary
-SEEDED = 16  # modes n = 2..SEEDED, 4 cells per wavelength on the coarsest mesh
+SEEDED = 16  # modes n = 2..SEEDED (--seeded), 4 cells per wavelength on the coarsest mesh
 EPSILON = 1e-6 * THICKNESS
 END = 1.5  # g t
 STEPS = 30
-MESHES = ((64, 2), (96, 3), (128, 4))  # cells around, across
+MESHES = ((64, 2), (96, 3), (128, 4), (160, 5), (192, 6))  # cells around, across
 ENV = {
     **os.environ,
     "OMPI_ALLOW_RUN_AS_ROOT": "1",
@@ -53,27 +57,28 @@ ENV = {
     "OMPI_MCA_rmaps_base_oversubscribe": "1",
     "PYTHONPATH": str(REPO / "src"),
 }
-MODES = np.arange(2, SEEDED + 1)
 
 
-def rim_amplitudes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+def rim_amplitudes(x: np.ndarray, y: np.ndarray, modes: np.ndarray) -> np.ndarray:
     """|c_n + i s_n| of the closed piecewise-linear r(theta) through the rim's nodes
     (module docstring), n in MODES: on each segment r = r0 + s (theta - theta0), and around
     the closed curve the boundary terms cancel, leaving (1/pi) sum s [e^{i n theta}] / n^2
-    (with the factor -i of the integration by parts, of no account in the modulus)."""
+    (with the factor -i of the integration by parts, of no account in the modulus), for
+    n in ``modes``."""
     theta, r = np.arctan2(y, x), np.hypot(x, y)
     order = np.argsort(theta)
     theta = np.append(theta[order], theta[order][0] + 2 * np.pi)
     r = np.append(r[order], r[order][0])
     slope = np.diff(r) / np.diff(theta)
-    phase = np.exp(1j * MODES[:, None] * theta)
-    return np.abs(np.sum(slope * np.diff(phase, axis=1), axis=1)) / (np.pi * MODES**2)
+    phase = np.exp(1j * modes[:, None] * theta)
+    return np.abs(np.sum(slope * np.diff(phase, axis=1), axis=1)) / (np.pi * modes**2)
 
 
-def grow(weissenberg: float, mesh_index: int, capillary: float) -> dict:
+def grow(weissenberg: float, mesh_index: int, capillary: float, seeded: int) -> dict:
     """One ring at g tau = ``weissenberg`` (tau = 1) on MESHES[mesh_index] (and STEPS times
-    its refinement of steps), on this process's own communicator: |c_n(T)|/|c_n(0)|, the
-    final mean radius and the smallest cell quality."""
+    its refinement of steps), seeded in n = 2..``seeded``, on this process's own
+    communicator: |c_n(T)|/|c_n(0)|, the final mean radius and the smallest cell
+    quality."""
     from mpi4py import MPI
 
     from viscogrow.expressions import Expression
@@ -81,17 +86,19 @@ def grow(weissenberg: float, mesh_index: int, capillary: float) -> dict:
     from viscogrow.geometry import ring_mesh
     from viscogrow.material import Material, MaxwellMode
 
+    modes = np.arange(2, seeded + 1)
+
     def rim(theta):
-        return EPSILON * np.cos(np.multiply.outer(theta, MODES)).sum(axis=-1)
+        return EPSILON * np.cos(np.multiply.outer(theta, modes)).sum(axis=-1)
 
     around, across = MESHES[mesh_index]
     refinement = around / MESHES[0][0]
     mesh, facet_tags, names = ring_mesh(CORE_RADIUS, THICKNESS, around, across, rim, MPI.COMM_SELF)
     x = mesh.geometry.x
-    on_rim = np.hypot(x[:, 0], x[:, 1]) > CORE_RADIUS + THICKNESS - 10 * EPSILON * SEEDED
+    on_rim = np.hypot(x[:, 0], x[:, 1]) > CORE_RADIUS + THICKNESS - 10 * EPSILON * seeded
 
     def amplitudes():
-        return {"rim": rim_amplitudes(x[on_rim, 0], x[on_rim, 1])}
+        return {"rim": rim_amplitudes(x[on_rim, 0], x[on_rim, 1], modes)}
 
     initial = amplitudes()["rim"]
     g = weissenberg
@@ -125,8 +132,8 @@ def worker(arguments: list[str]) -> None:
     from mpi4py import MPI
 
     jobs = [
-        (float(g), int(mesh), float(capillary))
-        for g, mesh, capillary in (item.split(":") for item in arguments)
+        (float(g), int(mesh), float(capillary), int(seeded))
+        for g, mesh, capillary, seeded in (item.split(":") for item in arguments)
     ]
     comm = MPI.COMM_WORLD
     mine = {}
@@ -145,14 +152,15 @@ def worker(arguments: list[str]) -> None:
             f"{'g tau':>6} {'cells':>7} {'the three largest |c_n(T)|/|c_n(0)|':>40} "
             f"{'selected':>8} {'R(T)':>6} {'quality':>7} {'Newton':>6} {'s':>5}"
         )
-        for k, (weissenberg, mesh, _) in enumerate(jobs):
+        for k, (weissenberg, mesh, _, seeded) in enumerate(jobs):
             row, seconds = everything[k]
             growth = row["growth"]
             largest = np.argsort(-growth)[:3]
-            values = "  ".join(f"n={MODES[i]:>2}: {growth[i]:7.4g}" for i in largest)
+            modes = np.arange(2, seeded + 1)
+            values = "  ".join(f"n={modes[i]:>2}: {growth[i]:7.4g}" for i in largest)
             cells = "x".join(str(c) for c in MESHES[mesh])
             print(
-                f"{weissenberg:6.3g} {cells:>7} {values:>40} {MODES[largest[0]]:8d} "
+                f"{weissenberg:6.3g} {cells:>7} {values:>40} {modes[largest[0]]:8d} "
                 f"{row['radius']:6.3f} {row['quality']:7.3f} {row['newton']:6.2f} "
                 f"{seconds:5.0f}",
                 flush=True,
@@ -164,17 +172,20 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--ranks", type=int, default=2)
     parser.add_argument("--capillary", type=float, default=CAPILLARY, help="gamma / (mu h)")
+    parser.add_argument("--rates", type=float, nargs="+", help="g tau values (0.1 1 10)")
+    parser.add_argument("--meshes", type=int, nargs="+", help="indices into MESHES (0 1 2)")
+    parser.add_argument("--seeded", type=int, default=SEEDED, help="seed n = 2..SEEDED")
     parser.add_argument("--worker", nargs="+", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
         worker(args.worker)
         return
-    rates = [1.0] if args.quick else [0.1, 1.0, 10.0]
-    meshes = [0] if args.quick else range(len(MESHES))
-    jobs = [f"{g}:{mesh}:{args.capillary}" for g in rates for mesh in meshes]
+    rates = args.rates or ([1.0] if args.quick else [0.1, 1.0, 10.0])
+    meshes = args.meshes or ([0] if args.quick else [0, 1, 2])
+    jobs = [f"{g}:{mesh}:{args.capillary}:{args.seeded}" for g in rates for mesh in meshes]
     print(
         f"Ring R0 = {CORE_RADIUS}, h = {THICKNESS}, chi = {DRAG}, gamma = {args.capillary:g} mu h,"
-        f" to g t = {END}: the rim's modes n = 2..{SEEDED} ({len(jobs)} runs on {args.ranks} "
+        f" to g t = {END}: the rim's modes n = 2..{args.seeded} ({len(jobs)} runs on {args.ranks} "
         "ranks)"
     )
     start = time.perf_counter()
