@@ -393,3 +393,68 @@ def test_seeding_every_mode_and_measuring_each(tmp_path):
     np.testing.assert_allclose(initial[:8], epsilon * (np.sin(q) / q) ** 2, rtol=1e-9)
     assert np.max(np.abs(initial[8:])) < 1e-15 * 0.3  # round-off of coordinates ~ a0
     assert "noise_modes_max" not in summary  # no parity is forbidden when all are seeded
+
+
+def test_the_newton_operator_of_the_moving_layer_is_the_residual_s_derivative(
+    tmp_path, monkeypatch
+):
+    """With the mesh inside Newton the operator is the Jacobian plus the mesh's share (the
+    shape derivative of the residual, its derivative in the mesh velocity). Checked
+    against the central difference (F(w + e d) - F(w - e d)) / 2e of the residual, the
+    mesh placed by each point's velocity, along a random d, at g t = 2.4 of the thick
+    layer (8 x 2 cells), where the wrinkle is nonlinear: equal to 1e-8 (1.4e-11 measured
+    on 16 x 4; e = 1e-6 leaves ~1e-10 of round-off). With the shape derivative integrated
+    by another quadrature rule than the upwind flux it differentiates the operator was
+    wrong by 3.5e-4 here (1.2e-3 on 16 x 4), and Newton contracted by ~0.005 per
+    iteration instead of quadratically (forms.with_estimated_degrees)."""
+    from viscogrow import api
+    from viscogrow.fem import stepping
+    from viscogrow.fem.mesh_motion import _bc_dofs
+
+    errors = []
+    advance = stepping.TimeStepper._advance
+
+    def checked(self, t_new, dt, previous_steps):
+        iterations = advance(self, t_new, dt, previous_steps)
+        if t_new >= 2.4 and not errors:
+            solver = self.solver
+            x = solver.w_vector.copy()
+            solver._assemble_jacobian(None, x, solver.operator, solver.P)
+            direction = x.duplicate()
+            direction.array[:] = np.random.default_rng(1).standard_normal(len(x.array))
+            for bc in self.dirichlet.bcs:  # the operator's Dirichlet rows are the identity
+                dofs = _bc_dofs(bc)
+                direction.array[dofs[dofs < len(x.array)]] = 0.0
+            product = x.duplicate()
+            solver.operator.mult(direction, product)
+            residuals = []
+            for sign in (1.0, -1.0):
+                point, residual = x.copy(), x.duplicate()
+                point.axpy(sign * 1e-6, direction)
+                solver._assemble_residual(None, point, residual)
+                residuals.append(residual.array.copy())
+            solver._set_w(x)  # back on the solution's mesh
+            difference = (residuals[0] - residuals[1]) / 2e-6
+            errors.append(np.linalg.norm(product.array - difference) / np.linalg.norm(difference))
+        return iterations
+
+    monkeypatch.setattr(stepping.TimeStepper, "_advance", checked)
+    study = api.load(
+        {
+            "scene": "wrinkle",
+            "model": "fem",
+            "material": {"mu": 1.0, "tau": 1.0},
+            "growth": {"rate": 1.0},
+            "time": {"end": 2.45, "dt": 0.05},
+            "wrinkle": {
+                "thickness": 0.3,
+                "wall_separation": 3.141592653589793,
+                "drag": 0.3,
+                "mesh": {"cells_along": 8, "cells_across": 2},
+                "fem": {"xdmf": False},
+            },
+            "output": {"figures": False},
+        }
+    )
+    assert study.run(out=tmp_path / "out").ok
+    assert errors and errors[0] < 1e-8, errors

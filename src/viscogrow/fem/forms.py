@@ -187,6 +187,32 @@ def with_quadrature_degree(form: ufl.Form, degree: int | None) -> ufl.Form:
     )
 
 
+def with_estimated_degrees(form: ufl.Form) -> ufl.Form:
+    """``form`` with every integral that has no quadrature degree pinned at the degree UFL
+    estimates for it. For a mesh moving inside Newton (``mesh_motion.MeshInNewton``): the
+    shape derivative of the residual is a form of its own, and left to the estimate, the
+    derivative of a term that is no polynomial (the upwind flux's |v.n|) is integrated by
+    another rule than the term itself; Newton then loses its quadratic rate (the layer: an
+    operator wrong by 1e-3 in the stress rows, a contraction ~0.005 per iteration). The
+    moving cells are straight-sided, so the estimate before the forms' lowering is the
+    one FFCx makes after it (the residual is integrated by the same rule as before)."""
+    from ufl.algorithms import estimate_total_polynomial_degree
+
+    return ufl.Form(
+        [
+            integral
+            if "quadrature_degree" in integral.metadata()
+            else integral.reconstruct(
+                metadata={
+                    **integral.metadata(),
+                    "quadrature_degree": estimate_total_polynomial_degree(integral.integrand()),
+                }
+            )
+            for integral in form.integrals()
+        ]
+    )
+
+
 def mode_stress(problem: FEMProblem, mode, constants: ModeCoefficients, unknowns):
     """A mode's stress tensor from its unknowns: the components (S_xx, S_xy, S_yy), or
     with ``stress_formulation="log_conformation"`` (modes with tau > 0; a viscous mode
@@ -340,6 +366,8 @@ def growing_maxwell_forms(
 
     degree = quadrature_degree(problem)
     F = with_quadrature_degree(F, degree)
+    if mesh_velocity is not None:
+        F = with_estimated_degrees(F)  # its shape derivative on the same rules
     J = ufl.derivative(F, w, ufl.TrialFunction(w.function_space))  # inherits the degree
     P = with_quadrature_degree(
         block_preconditioner(
