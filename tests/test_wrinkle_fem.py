@@ -17,6 +17,7 @@ from __future__ import annotations
 import h5py
 import numpy as np
 import pytest
+import yaml
 from conftest import kill_resume_and_rerun, run_cli
 from test_results import ENV
 
@@ -458,3 +459,33 @@ def test_the_newton_operator_of_the_moving_layer_is_the_residual_s_derivative(
     )
     assert study.run(out=tmp_path / "out").ok
     assert errors and errors[0] < 1e-8, errors
+
+
+def test_a_cut_step_is_halved_once_then_the_run_returns_to_its_step(tmp_path, monkeypatch):
+    """A Newton failure at the fifth solve of the flat layer (dt = 0.0125; the first step's
+    Richardson start takes three): that step is retried at dt/2, the next ones at dt
+    again, and the run ends on t = 0.25 after 21 steps (the last one dt/2, to land on
+    the end), with F(t) at the exact uniformly thickening state's to BDF2's error (8e-5
+    of F at dt = 0.0125, module docstring). Before, the rest of the run kept dt/2."""
+    from viscogrow import api
+    from viscogrow.fem import newton
+
+    calls = []
+    solve = newton.NewtonSolver.solve
+
+    def failing(self):
+        calls.append(1)
+        if len(calls) == 5:
+            raise RuntimeError("a forced divergence")
+        return solve(self)
+
+    monkeypatch.setattr(newton.NewtonSolver, "solve", failing)
+    study = api.load(yaml.safe_load(FLAT.replace("end: 1.0", "end: 0.25")))
+    result = study.run(out=tmp_path / "out")
+    assert result.ok
+    t, steps = result.timeseries["t"], result.timeseries["dt"]
+    assert len(t) == 21 and t[-1] == pytest.approx(0.25, rel=1e-12)
+    np.testing.assert_allclose(steps[[2, 20]], 0.00625, rtol=1e-12)
+    np.testing.assert_allclose(np.delete(steps, [2, 20]), 0.0125, rtol=1e-12)
+    exact = exact_flat_layer(t)["load"]
+    assert np.max(np.abs(result.timeseries["load"] - exact)) / np.max(np.abs(exact)) < 1.5e-4

@@ -289,7 +289,10 @@ class NewtonSolver:
         options.update(
             {
                 "snes_type": "newtonls",
-                "snes_linesearch_type": "basic",
+                # a mesh moving inside Newton: a full step far into the nonlinear end can
+                # throw the mesh where Newton diverges (the layer at g t 2.3); backtracking
+                # costs nothing while full steps are accepted
+                "snes_linesearch_type": "bt" if mesh_coupling else "basic",
                 "snes_rtol": rtol,
                 "snes_atol": atol,
                 "snes_stol": stol,

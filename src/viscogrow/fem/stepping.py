@@ -426,8 +426,9 @@ class TimeStepper:
         when the step is accepted (``self.dt`` is then the accepted step and
         ``self.next_dt`` the next one); False when it is to be repeated with the new
         ``self.dt`` (a failed solve halves it, an adaptive rejection shrinks it), after
-        the unknowns and the mesh have been restored. Raises :class:`FEMDivergence`
-        when the step cuts are used up."""
+        the unknowns and the mesh have been restored; after a halved step a run of fixed
+        steps doubles back to ``problem.dt``. Raises :class:`FEMDivergence` when the
+        step cuts are used up."""
         problem, end = self.problem, self.problem.end_time
         dt = min(self.dt, end - self.t)
         if end - self.t - dt < 1e-9 * dt:
@@ -453,7 +454,7 @@ class TimeStepper:
             self.dt = dt / 2
             return False
         self.failures.clear()
-        self.next_dt = dt
+        self.next_dt = dt if problem.adaptive else min(2 * dt, problem.dt)  # back after cuts
         if problem.adaptive and self.previous_dt is not None:
             error = self.stress_levels.error(
                 self.w.x.array,
