@@ -25,7 +25,7 @@ wavelength at least 4 cells), the three largest |c_n(T)|/|c_n(0)| and the select
 R(T) beside the exact mean radius of a ring whose area grows e^{g t},
 sqrt(R0^2 + ((R0 + h)^2 - R0^2) e^{g T}). The runs share the ranks (one rank each).
 ``--quick``: g tau = 1 on the coarse mesh only. ``--rates``, ``--meshes`` (indices into
-MESHES, which goes on to 160 x 5 and 192 x 6) and ``--seeded`` choose other runs: at
+MESHES, which goes on to 320 x 10) and ``--seeded`` choose other runs: at
 g tau = 10 the selected mode lies beyond n = 16,
 
     .venv/bin/python benchmarks/bench_ring.py --rates 10 --meshes 2 3 4 --seeded 32
@@ -49,7 +49,7 @@ SEEDED = 16  # modes n = 2..SEEDED (--seeded), 4 cells per wavelength on the coa
 EPSILON = 1e-6 * THICKNESS
 END = 1.5  # g t
 STEPS = 30
-MESHES = ((64, 2), (96, 3), (128, 4), (160, 5), (192, 6))  # cells around, across
+MESHES = ((64, 2), (96, 3), (128, 4), (160, 5), (192, 6), (256, 8), (320, 10))  # around, across
 ENV = {
     **os.environ,
     "OMPI_ALLOW_RUN_AS_ROOT": "1",
