@@ -441,21 +441,8 @@ def test_the_newton_operator_of_the_moving_layer_is_the_residual_s_derivative(
 
     monkeypatch.setattr(stepping.TimeStepper, "_advance", checked)
     study = api.load(
-        {
-            "scene": "wrinkle",
-            "model": "fem",
-            "material": {"mu": 1.0, "tau": 1.0},
-            "growth": {"rate": 1.0},
-            "time": {"end": 2.45, "dt": 0.05},
-            "wrinkle": {
-                "thickness": 0.3,
-                "wall_separation": 3.141592653589793,
-                "drag": 0.3,
-                "mesh": {"cells_along": 8, "cells_across": 2},
-                "fem": {"xdmf": False},
-            },
-            "output": {"figures": False},
-        }
+        yaml.safe_load(THICK),
+        ["time.end=2.45", "wrinkle.mesh.cells_along=8", "wrinkle.mesh.cells_across=2"],
     )
     assert study.run(out=tmp_path / "out").ok
     assert errors and errors[0] < 1e-8, errors
