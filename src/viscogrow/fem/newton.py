@@ -113,6 +113,7 @@ COMMUTATOR = {
 SOLVER_OPTIONS = {"mumps": MUMPS, "fieldsplit": FIELDSPLIT, "commutator": COMMUTATOR}
 
 
+DIVERGENCE = 1e4  # |F| above this multiple of its start: diverged (PETSc's default divtol)
 STALL_REDUCTION = 1e-5  # |F| fell to this fraction of its start (near a solution) ...
 STALL_PROGRESS = 0.1  # ... and the later half stayed within a factor 1/this of it
 
@@ -266,6 +267,7 @@ class NewtonSolver:
         commutator: VelocityCommutator | None = None,
         pressure_null_space: bool = False,
         mesh_coupling=None,
+        error_tolerance: float = 0.0,
     ):
         self.residual, self.jacobian, self.w, self.bcs = residual, jacobian, w, bcs
         comm = w.function_space.mesh.comm
@@ -313,6 +315,9 @@ class NewtonSolver:
         self.snes.setFunction(self._assemble_residual, self.b)
         self.snes.setJacobian(self._assemble_jacobian, self.operator, self.P)
         self.snes.setFromOptions()
+        self.tolerances = (rtol, atol, stol, error_tolerance)
+        if error_tolerance > 0:
+            self.snes.setConvergenceTest(self._converged)
         # |F| per iteration of the last solve, for failure() (reset: not the earlier solves')
         self.snes.setConvergenceHistory(length=max_iterations + 1, reset=True)
         self.commutator = commutator
@@ -380,6 +385,35 @@ class NewtonSolver:
             P.assemble()
         if self.commutator is not None:
             self.commutator.assemble()
+
+    def _converged(self, snes, iteration: int, norms) -> int:
+        """PETSc's default test (|F| below atol or rtol |F_0|, the update below stol |x|)
+        and Newton's error estimate: the error left in x_k is about the update y_k times
+        the contraction rho_k = |F_k| / |F_{k-1}| (for Newton's quadratic convergence
+        |x_k - x*| ~ |x_{k-1} - x*|^2, and |x_{k-1} - x*| ~ |y_k|); the solve stops once
+        rho_k |y_k| < error_tolerance |x_k| while rho_k < 1/2 (a contraction rate,
+        not a stall). It is the nonlinear test of the stiff ODE codes (CVODE: Hindmarsh et
+        al., ACM TOMS 31, 2005, section 2.1), which keep the Newton error a small fraction
+        of the time error instead of converging to round-off: from an extrapolated start
+        one iteration (rho ~ 1e-4) usually suffices."""
+        xnorm, ynorm, fnorm = norms
+        reason = PETSc.SNES.ConvergedReason
+        rtol, atol, stol, error_tolerance = self.tolerances
+        if not np.isfinite(fnorm):
+            return reason.DIVERGED_FNORM_NAN
+        if iteration == 0:
+            self._first_norm = self._last_norm = fnorm
+            return reason.CONVERGED_FNORM_ABS if fnorm < atol else reason.ITERATING
+        rate, self._last_norm = fnorm / self._last_norm, fnorm
+        if fnorm < atol:
+            return reason.CONVERGED_FNORM_ABS
+        if fnorm < rtol * self._first_norm:
+            return reason.CONVERGED_FNORM_RELATIVE
+        if ynorm < stol * xnorm or (rate < 0.5 and rate * ynorm < error_tolerance * xnorm):
+            return reason.CONVERGED_SNORM_RELATIVE
+        if fnorm > DIVERGENCE * self._first_norm:
+            return reason.DIVERGED_DTOL
+        return reason.ITERATING
 
     def solve(self) -> tuple[int, int]:
         """Solve in place for ``w``; returns (Newton iterations, KSP iterations)."""

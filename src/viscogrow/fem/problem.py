@@ -98,6 +98,7 @@ class Discretisation:
     linear_solver: str = "mumps"
     petsc_options: tuple[tuple[str, Any], ...] = ()
     max_newton_iterations: int = 25
+    newton_tolerance: float = 0.0
 
     def __post_init__(self):
         error = choice_error(self.keywords())
@@ -161,7 +162,8 @@ class FEMProblem:
     petsc_options: dict[str, Any] = field(default_factory=dict)  # passed verbatim
     newton_rtol: float = 1e-10  # residual reduction per step ...
     newton_atol: float = 1e-12  # ... or absolute residual ...
-    newton_stol: float = 1e-9  # ... or Newton update / solution (round-off floor)
+    newton_stol: float = 1e-9  # ... or Newton update / solution (round-off floor) ...
+    newton_tolerance: float = 0.0  # ... or Newton's error estimate / solution; 0: off
     max_newton_iterations: int = 25
     max_step_cuts: int = 4  # halvings of dt when a step's Newton solve fails
     checkpoint_path: str | None = None  # save the state every checkpoint_every steps ...

@@ -281,6 +281,7 @@ class TimeStepper:
             commutator,
             self.dirichlet.pressure_null_space,
             self.mesh_coupling,
+            problem.newton_tolerance,
         )
         self.diagnostics = Diagnostics(
             problem, self.w, forms.cauchy_stress, forms.mode_stresses, forms.growth_rate

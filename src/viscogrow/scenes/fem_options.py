@@ -90,6 +90,12 @@ class FEMOptions(Section):
         default_factory=dict, description="PETSc options passed verbatim (key: value)"
     )
     max_newton_iterations: int = Field(25, description="Newton iterations per solve")
+    newton_tolerance: NonNegativeNumber = Field(
+        0.0,
+        description="stop Newton once its error estimate (the last update times the "
+        "residual's contraction) is below this fraction of the solution's norm; "
+        "0: converge to round-off",
+    )
     max_step_cuts: int = Field(
         4, description="halvings of dt when a step's Newton solve fails, before giving up"
     )
@@ -128,6 +134,7 @@ class FEMOptions(Section):
             linear_solver=self.linear_solver,
             petsc_options=tuple(self.petsc_options.items()),
             max_newton_iterations=self.max_newton_iterations,
+            newton_tolerance=self.newton_tolerance,
         )
 
 

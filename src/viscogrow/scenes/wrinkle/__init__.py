@@ -97,9 +97,12 @@ class LinearSection(_Base):
 
 
 class LayerFEMOptions(FEMOptions):
-    """``wrinkle.fem:`` the shared FEM options; the layer writes its fields every 10 steps."""
+    """``wrinkle.fem:`` the shared FEM options; the layer writes its fields every 10 steps
+    and stops Newton at an error estimate of 1e-7 |w|, far below its time error
+    (docs/findings/layer-fem.md measures both)."""
 
     xdmf_every: int = default("xdmf_every", 10)
+    newton_tolerance: float = default("newton_tolerance", 1e-7)
 
 
 class Section(_Base):
