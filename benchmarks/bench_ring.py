@@ -5,8 +5,8 @@ surface tension on its rim: which wrinkle mode does it select? One command:
 
 The ring R0 <= r <= R0 + h (R0 = 1, h = 0.3) grows uniformly at g; its inner boundary is
 attached to the core (v = 0), its rim rubs on the medium around it (friction chi = 0.3)
-and carries a surface tension gamma = ``--capillary`` mu h (default 0.05: an
-elastocapillary length a twentieth of the thickness; the Laplace pressure, the layer's
+and carries a surface tension gamma = ``--capillary`` mu h (default 0.1: an
+elastocapillary length a tenth of the thickness; the Laplace pressure, the layer's
 ``friction`` face with ``surface_tension``), mu = tau = 1. Held at the core, the ring can
 lengthen only as fast as its rim moves out, v_r / r = g (1 - R0^2/r^2) / 2 < g / 2: the
 growth it cannot accommodate compresses it along the rim, which wrinkles. The rim starts
@@ -20,15 +20,15 @@ nodes give each mode's amplitude, |c_n + i s_n| with
 of the piecewise-linear r(theta) through them (exact, closed curve). Without the tension
 (issue 11) the growth was flat to 3 % over n ~ 12-28 and its short end rose with the mesh:
 no mode was selected. The table: per g tau (each run to g t = 1.5 in 30 steps per
-refinement) and mesh (64 x 2, 96 x 3 and 128 x 4 cells around x across, every seeded
+refinement) and mesh (128 x 4, 160 x 5 and 192 x 6 cells around x across, every seeded
 wavelength at least 4 cells), the three largest |c_n(T)|/|c_n(0)| and the selected n;
 R(T) beside the exact mean radius of a ring whose area grows e^{g t},
 sqrt(R0^2 + ((R0 + h)^2 - R0^2) e^{g T}). The runs share the ranks (one rank each).
-``--quick``: g tau = 1 on the coarse mesh only. ``--rates``, ``--meshes`` (indices into
-MESHES, which goes on to 320 x 10) and ``--seeded`` choose other runs: at
-g tau = 10 the selected mode lies beyond n = 16,
+``--quick``: g tau = 1 on 128 x 4 only. ``--capillary``, ``--rates``, ``--meshes``
+(indices into MESHES, which goes from 64 x 2 to 320 x 10) and ``--seeded`` choose other
+runs, e.g. the weaker tension, whose selected mode at g tau = 10 drifts with the mesh,
 
-    .venv/bin/python benchmarks/bench_ring.py --rates 10 --meshes 2 3 4 --seeded 32
+    .venv/bin/python benchmarks/bench_ring.py --capillary 0.05 --rates 10 --meshes 2 3 4 5 6
 """
 
 from __future__ import annotations
@@ -44,8 +44,8 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 CORE_RADIUS, THICKNESS, DRAG = 1.0, 0.3, 0.3
-CAPILLARY = 0.05  # gamma / (mu h), --capillary
-SEEDED = 16  # modes n = 2..SEEDED (--seeded), 4 cells per wavelength on the coarsest mesh
+CAPILLARY = 0.1  # gamma / (mu h), --capillary
+SEEDED = 32  # modes n = 2..SEEDED (--seeded), 4 cells per wavelength on 128 x 4
 EPSILON = 1e-6 * THICKNESS
 END = 1.5  # g t
 STEPS = 30
@@ -181,7 +181,7 @@ def main() -> None:
         worker(args.worker)
         return
     rates = args.rates or ([1.0] if args.quick else [0.1, 1.0, 10.0])
-    meshes = args.meshes or ([0] if args.quick else [0, 1, 2])
+    meshes = args.meshes or ([2] if args.quick else [2, 3, 4])
     jobs = [f"{g}:{mesh}:{args.capillary}:{args.seeded}" for g in rates for mesh in meshes]
     print(
         f"Ring R0 = {CORE_RADIUS}, h = {THICKNESS}, chi = {DRAG}, gamma = {args.capillary:g} mu h,"
