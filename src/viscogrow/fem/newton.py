@@ -315,7 +315,7 @@ class NewtonSolver:
         self.snes.setFunction(self._assemble_residual, self.b)
         self.snes.setJacobian(self._assemble_jacobian, self.operator, self.P)
         self.snes.setFromOptions()
-        self.tolerances = (rtol, atol, stol, error_tolerance)
+        self.error_tolerance = error_tolerance
         if error_tolerance > 0:
             self.snes.setConvergenceTest(self._converged)
         # |F| per iteration of the last solve, for failure() (reset: not the earlier solves')
@@ -398,7 +398,7 @@ class NewtonSolver:
         one iteration (rho ~ 1e-4) usually suffices."""
         xnorm, ynorm, fnorm = norms
         reason = PETSc.SNES.ConvergedReason
-        rtol, atol, stol, error_tolerance = self.tolerances
+        rtol, atol, stol, _ = snes.getTolerances()  # petsc_options may have set them
         if not np.isfinite(fnorm):
             return reason.DIVERGED_FNORM_NAN
         if iteration == 0:
@@ -409,7 +409,7 @@ class NewtonSolver:
             return reason.CONVERGED_FNORM_ABS
         if fnorm < rtol * self._first_norm:
             return reason.CONVERGED_FNORM_RELATIVE
-        if ynorm < stol * xnorm or (rate < 0.5 and rate * ynorm < error_tolerance * xnorm):
+        if ynorm < stol * xnorm or (rate < 0.5 and rate * ynorm < self.error_tolerance * xnorm):
             return reason.CONVERGED_SNORM_RELATIVE
         if fnorm > DIVERGENCE * self._first_norm:
             return reason.DIVERGED_DTOL
