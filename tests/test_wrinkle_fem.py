@@ -261,29 +261,42 @@ def test_a_layer_taken_over_by_its_short_modes_says_so(tmp_path):
     assert modes.shape[1] == 20  # every mode the nodes resolve
 
 
-def test_newton_takes_two_iterations_per_step_with_the_mesh_inside(tmp_path):
+@pytest.fixture(scope="module")
+def strict_thick(tmp_path_factory):
+    """The thick layer with Newton converged to round-off (newton_tolerance 0)."""
+    return run_study(
+        tmp_path_factory.mktemp("strict"), "strict", THICK, "wrinkle.fem.newton_tolerance=0"
+    )
+
+
+def test_newton_takes_two_iterations_per_step_with_the_mesh_inside(tmp_path, strict_thick):
     """The mesh motion inside Newton (its shape derivative in the Jacobian) and the
     extrapolated start: converged to round-off (newton_tolerance 0), 2 iterations per
     step on the thick layer to g t = 1 (7 for the Richardson start's three solves); the
     fixed point around Newton takes 6-7 per step (10-12 before Newton started from the
     extrapolation). Both solve the same equations: Y_k/Y_k(0) agree to 1e-7, the fixed
     point's tolerance being 1e-9."""
-    strict = "wrinkle.fem.newton_tolerance=0"
-    newton, summary = run_study(tmp_path, "newton", THICK, strict)
-    fixed, _ = run_study(tmp_path, "fixed", THICK, strict, "wrinkle.mesh.solver=fixed_point")
+    newton, summary = strict_thick
+    fixed, _ = run_study(
+        tmp_path,
+        "fixed",
+        THICK,
+        "wrinkle.fem.newton_tolerance=0",
+        "wrinkle.mesh.solver=fixed_point",
+    )
     assert list(newton["newton_iterations"][1:]) == [2] * (len(newton["t"]) - 1)
     assert summary["newton_iterations_mean"] < 2.3
     assert np.mean(fixed["newton_iterations"][1:]) > 5
     np.testing.assert_allclose(newton["amplitude"], fixed["amplitude"], rtol=1e-7)
 
 
-def test_newton_stops_at_its_error_estimate_by_default(tmp_path):
+def test_newton_stops_at_its_error_estimate_by_default(tmp_path, strict_thick):
     """The layer's default newton_tolerance 1e-7 stops Newton once the update times the
     residual's contraction is below 1e-7 |w|: a step whose extrapolated start leaves a
     contraction ~1e-4 ends after one iteration. Fewer iterations than the strict solve's
     two per step, and Y_k/Y_k(0) within 1e-5 of it (measured 3.1e-6): a thousandth of this
     mesh's deviation from the linear theory (1.1e-2 at g t = 1), which is thus unchanged."""
-    strict, strict_summary = run_study(tmp_path, "strict", THICK, "wrinkle.fem.newton_tolerance=0")
+    strict, strict_summary = strict_thick
     default, summary = run_study(tmp_path, "default", THICK)
     assert summary["newton_iterations_mean"] < strict_summary["newton_iterations_mean"] - 0.1
     assert min(default["newton_iterations"][1:]) == 1
