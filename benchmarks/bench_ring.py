@@ -183,14 +183,17 @@ def main() -> None:
     rates = args.rates or ([1.0] if args.quick else [0.1, 1.0, 10.0])
     meshes = args.meshes or ([2] if args.quick else [2, 3, 4])
     jobs = [f"{g}:{mesh}:{args.capillary}:{args.seeded}" for g in rates for mesh in meshes]
+    # no idle rank: --quick on two ranks hung, rank 0 in a broadcast the rank without a
+    # ring never joined (PETSc's initialisation, collective over all ranks, it seems)
+    ranks = min(args.ranks, len(jobs))
     print(
         f"Ring R0 = {CORE_RADIUS}, h = {THICKNESS}, chi = {DRAG}, gamma = {args.capillary:g} mu h,"
-        f" to g t = {END}: the rim's modes n = 2..{args.seeded} ({len(jobs)} runs on {args.ranks} "
+        f" to g t = {END}: the rim's modes n = 2..{args.seeded} ({len(jobs)} runs on {ranks} "
         "ranks)"
     )
     start = time.perf_counter()
     subprocess.run(
-        ["mpirun", "-n", str(args.ranks), sys.executable, __file__, "--worker", *jobs],
+        ["mpirun", "-n", str(ranks), sys.executable, __file__, "--worker", *jobs],
         env=ENV,
         check=True,
     )
